@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.10)
+project(phantom_premium_1_5_description)
+find_package(ament_cmake REQUIRED)
+install(DIRECTORY urdf DESTINATION share/${PROJECT_NAME})
+ament_package()

@@ -1,0 +1,284 @@
+"""Load and validate the device data file (the single source of truth for every device number).
+
+The file is TOML (``phantom_description/data/premium_1_5.toml``). Every quantity is an inline table
+``{value, unit, source}``; ``source`` must name an entry of ``[sources]``. Loading checks every key the
+code uses: a missing key, a wrong type, a non-finite value or a non-positive mass or length raises
+:class:`DeviceDataError` naming the key. Frames and angle names: docs/conventions.md.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+from functools import cached_property
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["DeviceData", "DeviceDataError", "DHRowSpec", "load_device_data", "DEFAULT_DATA_FILE"]
+
+DEFAULT_DATA_FILE = "premium_1_5.toml"
+LENGTH_NAMES = ("l1", "l2", "l3", "l4", "l5")
+SEGMENTS = ("a", "b", "cd", "ef")
+THETA_NAMES = ("theta1", "theta2", "theta3")
+
+
+class DeviceDataError(ValueError):
+    """The device data file is missing, malformed, or holds a value that is not physical."""
+
+
+@dataclass(frozen=True)
+class DHRowSpec:
+    """One row of the paper's Table 1, with lengths and joint angles kept symbolic.
+
+    ``a`` and ``d`` are coefficients of (l1, l2); ``theta`` holds the coefficients of
+    (theta1, theta2, theta3) that add to ``theta_offset`` (radians).
+    """
+
+    frame: str
+    alpha: float
+    a: tuple[float, float]
+    theta_offset: float
+    theta: tuple[float, float, float]
+    d: tuple[float, float]
+
+
+# --- small typed accessors that name the key on failure -------------------------------------------------
+
+
+def _get(tree: dict, key: str, prefix: str = "") -> Any:
+    node: Any = tree
+    for part in key.split("."):
+        if not isinstance(node, dict) or part not in node:
+            raise DeviceDataError(f"device data: missing key '{prefix}{key}'")
+        node = node[part]
+    return node
+
+
+def _number(x: Any, key: str) -> float:
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        raise DeviceDataError(f"device data: '{key}' must be a number, got {type(x).__name__} {x!r}")
+    if not math.isfinite(x):
+        raise DeviceDataError(f"device data: '{key}' must be finite, got {x!r}")
+    return float(x)
+
+
+def _numbers(x: Any, key: str, n: int) -> tuple[float, ...]:
+    if not isinstance(x, list) or len(x) != n:
+        raise DeviceDataError(f"device data: '{key}' must be a list of {n} numbers, got {x!r}")
+    return tuple(_number(v, f"{key}[{i}]") for i, v in enumerate(x))
+
+
+def _string(x: Any, key: str) -> str:
+    if not isinstance(x, str) or not x:
+        raise DeviceDataError(f"device data: '{key}' must be a non-empty string, got {x!r}")
+    return x
+
+
+class DeviceData:
+    """Validated view of the device data file. Values are SI (angles in radians) unless named ``_deg``."""
+
+    def __init__(self, raw: dict, path: Path | None = None) -> None:
+        self.raw = raw
+        self.path = path
+        self._validate()
+
+    # -- raw quantity access -------------------------------------------------------------------------------
+    def quantity(self, key: str, n: int | None = None) -> float | tuple[float, ...]:
+        """Value of the quantity table at dotted ``key`` (checked: value, unit, known source)."""
+        q = _get(self.raw, key)
+        if not isinstance(q, dict):
+            raise DeviceDataError(f"device data: '{key}' must be a table {{value, unit, source}}, got {q!r}")
+        for field in ("value", "unit", "source"):
+            if field not in q:
+                raise DeviceDataError(f"device data: missing key '{key}.{field}'")
+        _string(q["unit"], f"{key}.unit")
+        source = _string(q["source"], f"{key}.source")
+        if source not in self.sources:
+            raise DeviceDataError(f"device data: '{key}.source' names unknown source '{source}'")
+        if n is None:
+            return _number(q["value"], f"{key}.value")
+        return _numbers(q["value"], f"{key}.value", n)
+
+    def positive(self, key: str, n: int | None = None) -> float | tuple[float, ...]:
+        v = self.quantity(key, n)
+        for x in (v,) if n is None else v:  # type: ignore[union-attr]
+            if x <= 0.0:
+                raise DeviceDataError(f"device data: '{key}' must be positive, got {v!r}")
+        return v
+
+    def _range_deg(self, key: str) -> np.ndarray:
+        lo, hi = self.quantity(key, 2)  # type: ignore[misc]
+        if not lo < hi:
+            raise DeviceDataError(f"device data: '{key}' must be an increasing [lower, upper] pair, got {[lo, hi]}")
+        return np.radians([lo, hi])
+
+    @cached_property
+    def sources(self) -> dict[str, str]:
+        s = _get(self.raw, "sources")
+        if not isinstance(s, dict) or not s:
+            raise DeviceDataError("device data: 'sources' must be a non-empty table")
+        return {k: _string(v, f"sources.{k}") for k, v in s.items()}
+
+    # -- the paper's tables ----------------------------------------------------------------------------------
+    @cached_property
+    def dh_rows(self) -> tuple[DHRowSpec, ...]:
+        """Table 1 rows, frame 0 to tool, modified (Craig) convention."""
+        conv = _string(_get(self.raw, "dh.convention"), "dh.convention")
+        if conv != "modified":
+            raise DeviceDataError(f"device data: 'dh.convention' must be 'modified' (Table 1), got {conv!r}")
+        rows = _get(self.raw, "dh.rows")
+        if not isinstance(rows, list) or len(rows) != 5:
+            raise DeviceDataError("device data: 'dh.rows' must hold the 5 rows of Table 1 (0, 1, 2, 3, tool)")
+        out = []
+        for i, r in enumerate(rows):
+            k = f"dh.rows[{i}]"
+            if not isinstance(r, dict):
+                raise DeviceDataError(f"device data: '{k}' must be a table")
+
+            def num(name: str) -> float:
+                return _number(_get(r, name, f"{k}."), f"{k}.{name}")
+
+            out.append(DHRowSpec(
+                frame=_string(_get(r, "frame", f"{k}."), f"{k}.frame"),
+                alpha=math.radians(num("alpha_deg")),
+                a=(num("a.l1"), num("a.l2")),
+                theta_offset=math.radians(num("theta_offset_deg")),
+                theta=tuple(num(f"theta.{n}") for n in THETA_NAMES),  # type: ignore[arg-type]
+                d=(num("d.l1"), num("d.l2")),
+            ))
+        frames = [r.frame for r in out]
+        if frames != ["0", "1", "2", "3", "tool"]:
+            raise DeviceDataError(f"device data: 'dh.rows' frames must be 0, 1, 2, 3, tool in order, got {frames}")
+        return tuple(out)
+
+    @cached_property
+    def pi_table2(self) -> np.ndarray:
+        """Table 2 in SI: pi1..pi12 (eq. 10a-10l), Coulomb pi13..15 [N m], viscous pi16..18 [N m s/rad]."""
+        scale = _number(_get(self.raw, "table2.printed_scale"), "table2.printed_scale")
+        printed = _numbers(_get(self.raw, "table2.printed"), "table2.printed", 18)
+        _numbers_units = _get(self.raw, "table2.units")
+        if not isinstance(_numbers_units, list) or len(_numbers_units) != 18:
+            raise DeviceDataError("device data: 'table2.units' must list 18 units")
+        return scale * np.asarray(printed)
+
+    # -- lengths, constants, priors ----------------------------------------------------------------------------
+    @property
+    def g(self) -> float:
+        return float(self.positive("constants.g"))
+
+    def lengths(self, length_set: str = "default") -> dict[str, float]:
+        """Link lengths l1..l5 [m] of a named set ('default' = Cavusoglu et al., 'cad' = mahilab CAD)."""
+        sets = _get(self.raw, "lengths")
+        if length_set not in sets:
+            raise DeviceDataError(f"device data: unknown length set '{length_set}' (have {sorted(sets)})")
+        return {n: float(self.positive(f"lengths.{length_set}.{n}")) for n in LENGTH_NAMES}
+
+    @property
+    def length_sets(self) -> tuple[str, ...]:
+        return tuple(_get(self.raw, "lengths"))
+
+    def prior_segment(self, name: str) -> tuple[float, np.ndarray, str]:
+        """Prior (mass [kg], diagonal inertia [kg m^2], 'com' or 'pivot') of segment a, b, cd or ef."""
+        if name not in SEGMENTS:
+            raise DeviceDataError(f"unknown segment '{name}' (have {SEGMENTS})")
+        m = float(self.positive(f"prior.{name}.mass"))
+        inertia = np.asarray(self.positive(f"prior.{name}.inertia", 3))
+        about = _get(self.raw, f"prior.{name}.inertia.about")
+        if about not in ("com", "pivot"):
+            raise DeviceDataError(f"device data: 'prior.{name}.inertia.about' must be 'com' or 'pivot', got {about!r}")
+        return m, inertia, about
+
+    @property
+    def turret_prior(self) -> tuple[float, float]:
+        """Turret (segment g) mass [kg] and inertia about the turret axis [kg m^2]."""
+        return float(self.positive("prior.g.mass")), float(self.positive("prior.g.inertia_yy"))
+
+    @property
+    def transmission_ratio(self) -> np.ndarray:
+        return np.asarray(self.positive("transmission.ratio", 3))
+
+    def motor(self) -> dict[str, float]:
+        """Motor data in SI: torques [N m], torque constant [N m/A], no-load speed [rad/s], rotor inertia."""
+        keys = ("torque_constant", "nominal_torque", "stall_torque", "no_load_speed", "rotor_inertia")
+        out = {k: float(self.positive(f"motor.{k}")) for k in keys}
+        out["no_load_speed"] *= 2.0 * math.pi / 60.0
+        return out
+
+    @property
+    def encoder_counts(self) -> float:
+        return float(self.positive("encoder.counts_per_revolution"))
+
+    @property
+    def vendor_workspace(self) -> np.ndarray:
+        """Vendor's nominal workspace width x height x depth [m]."""
+        return np.asarray(self.positive("vendor.workspace", 3))
+
+    # -- limits --------------------------------------------------------------------------------------------------
+    @property
+    def theta_limits(self) -> np.ndarray:
+        """(3, 2) array of [lower, upper] joint limits of theta1..theta3 [rad] (estimated, docs/limits.md)."""
+        return np.stack([self._range_deg(f"limits.{n}_deg") for n in THETA_NAMES])
+
+    @property
+    def parallelogram_limits(self) -> np.ndarray:
+        """[lower, upper] of theta2 - theta3 [rad] (mechanical interference of the parallelogram)."""
+        return self._range_deg("limits.theta2_minus_theta3_deg")
+
+    @property
+    def outer_theta_limits(self) -> np.ndarray:
+        """mahilab's loose inverse-kinematics bounds of theta1..theta3 [rad] (not mechanical stops)."""
+        return np.stack([self._range_deg(f"limits.outer_bounds.{n}_deg") for n in THETA_NAMES])
+
+    @property
+    def shoulder_height(self) -> float:
+        return float(self.positive("placement.shoulder_height"))
+
+    def table(self, key: str) -> dict:
+        """Raw sub-table at dotted ``key`` (for optional sections such as the inertia solution)."""
+        t = _get(self.raw, key)
+        if not isinstance(t, dict):
+            raise DeviceDataError(f"device data: '{key}' must be a table")
+        return t
+
+    def has(self, key: str) -> bool:
+        try:
+            _get(self.raw, key)
+        except DeviceDataError:
+            return False
+        return True
+
+    def _validate(self) -> None:
+        version = _get(self.raw, "schema_version")
+        if version != 1:
+            raise DeviceDataError(f"device data: 'schema_version' must be 1, got {version!r}")
+        _ = self.sources, self.dh_rows, self.pi_table2, self.g, self.theta_limits, self.parallelogram_limits
+        _ = self.outer_theta_limits, self.transmission_ratio, self.motor(), self.encoder_counts
+        _ = self.vendor_workspace, self.turret_prior, self.shoulder_height
+        for s in self.length_sets:
+            self.lengths(s)
+        for seg in SEGMENTS:
+            self.prior_segment(seg)
+
+
+def load_device_data(path: str | Path | None = None) -> DeviceData:
+    """Load and validate the device data file; ``None`` loads the packaged Premium 1.5 file."""
+    if path is None:
+        ref = resources.files("phantom_description") / "data" / DEFAULT_DATA_FILE
+        text, where = ref.read_text(encoding="utf-8"), Path(str(ref))
+    else:
+        where = Path(path)
+        try:
+            text = where.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise DeviceDataError(f"device data file not found: {where}") from None
+        except (OSError, UnicodeDecodeError) as e:
+            raise DeviceDataError(f"device data file unreadable: {where}: {e}") from None
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise DeviceDataError(f"device data file {where} is not valid TOML: {e}") from None
+    return DeviceData(raw, where)

@@ -1,0 +1,28 @@
+"""Where the URDF and the ROS package folder are, found through importlib.resources (no path guessing).
+
+An installed wheel carries them in ``phantom_description/share/`` (package.xml, urdf/). A source checkout
+(editable install, or the repository on sys.path) has them at the repository root, one folder above the
+package; that is the only other place looked at, and a missing URDF is an error naming both.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+__all__ = ["PACKAGE_PATH", "URDF_PATH", "URDF_NAME", "find_package_path"]
+
+URDF_NAME = "phantom_premium_1_5.urdf"
+
+
+def find_package_path() -> Path:
+    """Folder holding package.xml and urdf/: the wheel's share/ folder, else the source checkout's root."""
+    pkg = Path(str(resources.files("phantom_description")))
+    for candidate in (pkg / "share", pkg.parent):
+        if (candidate / "package.xml").is_file() and (candidate / "urdf").is_dir():
+            return candidate
+    return pkg / "share"
+
+
+PACKAGE_PATH: Path = find_package_path()
+URDF_PATH: Path = PACKAGE_PATH / "urdf" / URDF_NAME
