@@ -1,0 +1,46 @@
+"""Write the generated URDF atomically, and check that committed and shipped copies are up to date."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ._atomic import atomic_write_text
+from .device_data import DeviceData, load_device_data
+from .paths import PACKAGE_PATH, URDF_PATH
+from .urdf_writer import generate_urdf, packaged_urdf_path
+
+__all__ = ["write_urdf", "check_urdf_files", "default_output"]
+
+
+def default_output() -> Path:
+    """urdf/phantom_premium_1_5.urdf of the source checkout; an installed wheel needs an explicit path."""
+    if (PACKAGE_PATH / "pyproject.toml").is_file():
+        return URDF_PATH
+    raise ValueError("not in a source checkout: give the URDF file to write with --output")
+
+
+def write_urdf(output: str | Path | None = None, data: DeviceData | None = None) -> Path:
+    """Generate the URDF and write it atomically (nothing is written if generation fails)."""
+    text = generate_urdf(data or load_device_data())
+    path = Path(output) if output is not None else default_output()
+    return atomic_write_text(path, text)
+
+
+def check_urdf_files(output: str | Path | None = None, data: DeviceData | None = None) -> list[str]:
+    """Files that differ from a fresh generation: the committed URDF (or ``output``) and the wheel's copy."""
+    text = generate_urdf(data or load_device_data())
+    targets = [Path(output)] if output is not None else []
+    if not targets and (PACKAGE_PATH / "pyproject.toml").is_file():
+        targets.append(URDF_PATH)
+    shipped = packaged_urdf_path()
+    if shipped is not None:
+        targets.append(shipped)
+    if not targets:
+        return ["no URDF to check (neither a source checkout nor an installed wheel)"]
+    problems = []
+    for t in targets:
+        if not t.is_file():
+            problems.append(f"{t} (missing)")
+        elif t.read_text(encoding="utf-8") != text:
+            problems.append(str(t))
+    return problems

@@ -1,0 +1,54 @@
+"""Shared fixtures. Tests that need a tool skip with a reason locally, and fail instead when CI is set."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
+
+
+def require(condition: bool, reason: str) -> None:
+    """Skip (locally) or fail (in CI) when a required tool is missing."""
+    if not condition:
+        if IN_CI:
+            pytest.fail(f"required in CI: {reason}")
+        pytest.skip(reason)
+
+
+@pytest.fixture(scope="session")
+def data():
+    from phantom_description.device_data import load_device_data
+
+    return load_device_data()
+
+
+@pytest.fixture()
+def rng():
+    return np.random.default_rng(20261213)
+
+
+def sample_theta_in_limits(data, n: int, rng: np.random.Generator) -> np.ndarray:
+    """n joint configurations inside the per-joint and parallelogram limits (rejection sampling)."""
+    lim, par = data.theta_limits, data.parallelogram_limits
+    out = np.empty((0, 3))
+    while len(out) < n:
+        th = rng.uniform(lim[:, 0], lim[:, 1], size=(2 * n, 3))
+        d = th[:, 1] - th[:, 2]
+        out = np.vstack([out, th[(d >= par[0]) & (d <= par[1])]])
+    return out[:n]
+
+
+def eq34_numeric(theta, L1=0.215, L2=0.170):
+    """The paper's printed eq. (3)-(4), vectorised: (R, p) of {t} in {s}."""
+    a, b, c = np.moveaxis(theta, -1, 0)
+    R = np.stack([
+        np.stack([np.cos(a), -np.sin(a) * np.sin(c), np.sin(a) * np.cos(c)], -1),
+        np.stack([0 * a, np.cos(c), np.sin(c)], -1),
+        np.stack([-np.sin(a), -np.cos(a) * np.sin(c), np.cos(a) * np.cos(c)], -1),
+    ], -2)
+    r = L1 * np.cos(b) + L2 * np.sin(c)
+    p = np.stack([np.sin(a) * r, L2 + L1 * np.sin(b) - L2 * np.cos(c), -L1 + np.cos(a) * r], -1)
+    return R, p

@@ -1,0 +1,93 @@
+"""The device data file: values, units, sources, and clear errors for bad files."""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from phantom_description.device_data import DeviceDataError, load_device_data
+
+DATA_FILE = Path(__file__).resolve().parents[1] / "phantom_description" / "data" / "premium_1_5.toml"
+
+
+def test_table2_in_si(data):
+    pi = data.pi_table2
+    assert pi.shape == (18,)
+    assert pi[0] == pytest.approx(7.5784e-4, rel=1e-15)
+    assert pi[10] == pytest.approx(-160e-4) and pi[11] == pytest.approx(-739e-4)
+    assert pi[12] == pytest.approx(0.0707) and pi[15] == pytest.approx(-0.0057)
+
+
+def test_lengths_and_limits(data):
+    assert data.lengths() == {"l1": 0.215, "l2": 0.170, "l3": 0.0325, "l4": 0.0368, "l5": 0.0527}
+    assert data.lengths("cad")["l1"] == 0.20955
+    lim = data.theta_limits
+    assert lim.shape == (3, 2) and np.all(lim[:, 0] < 0) and np.all(lim[:, 1] > 0)  # zero config inside
+    assert np.allclose(np.degrees(data.parallelogram_limits), [-55, 65])
+    outer = data.outer_theta_limits
+    assert np.all(outer[:, 0] <= lim[:, 0]) and np.all(outer[:, 1] >= lim[:, 1])  # estimate inside the bounds
+
+
+def test_motor_si(data):
+    m = data.motor()
+    assert m["no_load_speed"] == pytest.approx(4860 * 2 * math.pi / 60)
+    assert m["nominal_torque"] < m["stall_torque"]
+
+
+def test_every_quantity_has_unit_and_known_source(data):
+    def walk(node, key=""):
+        if isinstance(node, dict):
+            if "value" in node:
+                yield key, node
+            else:
+                for k, v in node.items():
+                    yield from walk(v, f"{key}.{k}" if key else k)
+
+    quantities = list(walk(data.raw))
+    assert len(quantities) > 40
+    for key, q in quantities:
+        assert q.get("unit"), key
+        assert q.get("source") in data.sources, key
+
+
+def _load_modified(tmp_path, old: str, new: str, count: int = 1):
+    text = DATA_FILE.read_text()
+    assert old in text, old
+    p = tmp_path / "bad.toml"
+    p.write_text(text.replace(old, new, count))
+    return load_device_data(p)
+
+
+@pytest.mark.parametrize("old,new,message", [
+    ('l1 = { value = 0.215, unit = "m", source = "cavusoglu2002", note = "shoulder to elbow (upper arm)" }', "",
+     "missing key 'lengths.default.l1'"),
+    ("value = 0.0202,", 'value = "heavy",', "'prior.a.mass.value' must be a number"),
+    ("value = 0.0202,", "value = nan,", "'prior.a.mass.value' must be finite"),
+    ("value = 0.0202,", "value = -0.0202,", "'prior.a.mass' must be positive"),
+    ("value = 0.215, unit", "value = 0.0, unit", "'lengths.default.l1' must be positive"),
+    ('source = "cavusoglu2002", note = "shoulder', 'source = "wikipedia", note = "shoulder',
+     "unknown source 'wikipedia'"),
+    ("printed_scale = 1e-4", "printed_scale = inf", "'table2.printed_scale' must be finite"),
+    ("-160.0, -739.0,", "-160.0,", "'table2.printed' must be a list of 18 numbers"),
+    ('theta1_deg = { value = [-40.0, 40.0]', 'theta1_deg = { value = [40.0, -40.0]', "increasing"),
+    ("alpha_deg = 90.0", "alpha = 90.0", "missing key 'dh.rows[2].alpha_deg'"),
+])
+def test_bad_values_name_the_key(tmp_path, old, new, message):
+    with pytest.raises(DeviceDataError, match=re.escape(message)):
+        _load_modified(tmp_path, old, new)
+
+
+def test_missing_and_malformed_files(tmp_path):
+    with pytest.raises(DeviceDataError, match="not found"):
+        load_device_data(tmp_path / "nope.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("schema_version = 1\n[sources\n")
+    with pytest.raises(DeviceDataError, match="not valid TOML"):
+        load_device_data(bad)
+    bad.write_text("schema_version = 1\n")
+    with pytest.raises(DeviceDataError, match="missing key 'sources'"):
+        load_device_data(bad)
