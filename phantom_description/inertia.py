@@ -195,6 +195,10 @@ def prior_bodies(data: DeviceData, length_set: str = "default", project: bool = 
             d = np.zeros(3)
             d[axis.get(name, 2)] = s[name]
             inertia = inertia - m * (d @ d - d**2)
+        if np.any(inertia <= 0.0):
+            raise InertiaError(
+                f"non-physical prior: segment {name} has inertia {inertia} kg m^2 about its COM after the "
+                f"parallel-axis shift by s = {s[name]} m; its mass, COM offset and inertia about the pivot disagree")
         sm = _second_moments(inertia)
         if project:
             sm = np.maximum(sm, 2 * m * MIN_THICKNESS**2 / 12.0)
@@ -339,12 +343,20 @@ def stored_free_values(data: DeviceData) -> dict[str, float]:
 
 def table2_bodies(data: DeviceData, length_set: str = "default") -> dict[str, Body]:
     """The bodies written into the URDF: Table 2's base combinations with the stored free values."""
+    L = data.lengths(length_set)
+    if not L["l3"] < min(L["l1"], L["l2"]):
+        raise InertiaError(
+            f"inconsistent lengths ({length_set}): the rear link l3 = {L['l3']} m must be shorter than the upper "
+            f"arm l1 = {L['l1']} m and the forearm l2 = {L['l2']} m (the parallel link meets the forearm l3 from "
+            "the elbow)")
     t = base_targets(data)
     _check_targets_realisable(t)
-    for name in ("a", "b", "cd", "ef"):
-        prior_bodies(data, length_set)  # validates the prior (masses, inertias, lengths)
-    return bodies_from_free_values(stored_free_values(data), t, data.lengths(length_set), data.g,
-                                   data.turret_prior[0])
+    prior_bodies(data, length_set)  # validates the prior
+    try:
+        return bodies_from_free_values(stored_free_values(data), t, L, data.g, data.turret_prior[0])
+    except InertiaError as e:
+        raise InertiaError(f"{e}. The stored free values do not give physical bodies for this pi: re-solve with "
+                           "`python -m phantom_description.inertia --write` (or this pi is not realisable)") from None
 
 
 def check_table2_realisable_per_parameter(pi12) -> list[str]:

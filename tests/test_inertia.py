@@ -1,0 +1,115 @@
+"""Inertias from Table 2: the base combinations are complete invariants, Table 2 is not realisable
+parameter by parameter but its base combinations are, and bad input never writes a URDF."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from phantom_description.device_data import load_device_data
+from phantom_description.generate import write_urdf
+from phantom_description.inertia import (
+    FREE_NAMES, InertiaError, base_combinations, base_targets, bodies_from_free_values,
+    check_table2_realisable_per_parameter, pi_segments, prior_bodies, solve_free_values, stored_free_values,
+    table2_bodies,
+)
+
+DATA_FILE = Path(__file__).resolve().parents[1] / "phantom_description" / "data" / "premium_1_5.toml"
+
+#: Null directions of the printed regressor's columns (e_k = pi_k): col8 = col5 + 2 col4,
+#: col9 = col3 + 2 col1, 2 col7 = col2 + col3 = col5 + col6.
+NULL = np.zeros((4, 12))
+NULL[0, [7, 4, 3]] = [1, -1, -2]
+NULL[1, [8, 2, 0]] = [1, -1, -2]
+NULL[2, [6, 1, 2]] = [2, -1, -1]
+NULL[3, [6, 4, 5]] = [2, -1, -1]
+
+
+def test_base_combinations_are_the_complete_invariants(rng):
+    """Y_d n = 0 for the four null directions, the 8 combinations vanish on them, and they are independent:
+    so Y_d pi depends on pi exactly through base_combinations(pi)."""
+    from phantom_pin.closed_form import regressor_dynamic
+
+    th, dth, ddth = (rng.normal(size=(500, 3)) for _ in range(3))
+    Y = regressor_dynamic(th, dth, ddth)
+    assert np.abs(Y @ NULL.T).max() < 1e-14
+    B = np.array([base_combinations(e) for e in np.eye(12)]).T  # 8 x 12 linear map
+    assert np.abs(B @ NULL.T).max() == 0.0
+    assert np.linalg.matrix_rank(B) == 8 and np.linalg.matrix_rank(np.vstack([B, NULL])) == 12
+    assert np.linalg.matrix_rank(Y.reshape(-1, 12), tol=1e-9) == 8
+
+
+def test_table2_not_realisable_parameter_by_parameter(data):
+    """pi1 > 2 pi2 + 2 pi3 and pi4 > 2 pi5 + 2 pi6: no two bodies have these pi under the paper's definitions,
+    since I_xx <= I_yy + I_zz for any mass distribution about any point (also about the pivots)."""
+    pi = data.pi_table2[:12]
+    reasons = check_table2_realisable_per_parameter(pi)
+    assert len(reasons) == 2 and "pi1" in reasons[0] and "pi4" in reasons[1]
+    assert pi[0] > 2 * pi[1] + 2 * pi[2] and pi[3] > 2 * pi[4] + 2 * pi[5]
+    # while the bodies realise its base combinations exactly
+    L = data.lengths()
+    got = base_combinations(pi_segments(table2_bodies(data), L, data.g))
+    assert np.abs(got / base_targets(data) - 1).max() < 1e-14
+
+
+def test_paper_definitions_are_the_generalised_ones_at_midpoints(data):
+    """pi_segments with the paper's COM offsets reproduces (10h)-(10l) as printed."""
+    L, g = data.lengths(), data.g
+    bodies = prior_bodies(data, project=False)
+    pi = pi_segments(bodies, L, g)
+    ma, mb, mcd, mef = (bodies[k].mass for k in ("a", "b", "cd", "ef"))
+    l1, l2, l3, l4, l5 = (L[k] for k in ("l1", "l2", "l3", "l4", "l5"))
+    assert np.allclose(pi[7:], [ma * l1**2 / 2 + mb * l1**2 / 8, ma * l2**2 / 8 + mb * l3**2 / 2,
+                                ma * l1 * l2 / 2 + mb * l1 * l3 / 2, g * (ma * l1 + mb * l1 / 2 - mcd * l4),
+                                g * (ma * l2 / 2 + mb * l3 - mef * l5)], rtol=1e-14)
+    # and the prior's pi2, pi4..pi7 equal Table 2 to its printed digits (device-data.md)
+    assert np.allclose(pi[[1, 3, 4, 5, 6]], data.pi_table2[[1, 3, 4, 5, 6]], rtol=5e-4)
+
+
+def test_stored_free_values_are_a_solution_of_the_solver(data):
+    """Re-solving gives the stored values to the stored 6 digits (within solver tolerance)."""
+    solved, stored = solve_free_values(data), stored_free_values(data)
+    for k in FREE_NAMES:
+        assert solved[k] == pytest.approx(stored[k], rel=1e-3, abs=1e-9), k
+
+
+def test_bodies_are_close_to_the_prior(data):
+    bodies, prior = table2_bodies(data), prior_bodies(data, project=False)
+    for k in ("a", "b", "cd", "ef"):
+        assert abs(bodies[k].mass / prior[k].mass - 1) < 0.01, k
+        assert abs(bodies[k].s / prior[k].s - 1) < 0.01, k
+
+
+def _modified(tmp_path, old, new):
+    text = DATA_FILE.read_text()
+    assert old in text, old
+    p = tmp_path / "bad.toml"
+    p.write_text(text.replace(old, new, 1))
+    return load_device_data(p)
+
+
+@pytest.mark.parametrize("old,new,message", [
+    ("printed = [7.5784,", "printed = [-70.0,", "base combination S3z"),
+    ("value = [11.09e-4, 10.06e-4, 0.591e-4]", "value = [11.09e-4, 1.0e-4, 0.591e-4]", "non-physical prior"),
+    ('l3 = { value = 0.0325,', 'l3 = { value = 0.3,', "inconsistent lengths"),
+    ("0.8572, 4.5693, -160.0", "0.8572, 45.693, -160.0", "re-solve"),
+])
+def test_bad_input_raises_and_writes_no_urdf(tmp_path, old, new, message):
+    data = _modified(tmp_path, old, new)
+    out = tmp_path / "out.urdf"
+    with pytest.raises(InertiaError, match=message):
+        write_urdf(out, data)
+    assert not out.exists()
+
+
+def test_free_value_errors(data):
+    t, L = base_targets(data), data.lengths()
+    free = stored_free_values(data)
+    with pytest.raises(InertiaError, match="free values missing"):
+        bodies_from_free_values({k: v for k, v in free.items() if k != "m_a"}, t, L, data.g, 0.3)
+    with pytest.raises(InertiaError, match="positive mass"):
+        bodies_from_free_values(dict(free, m_b=-1.0), t, L, data.g, 0.3)
+    with pytest.raises(InertiaError, match="segment a: second moment Sx"):
+        bodies_from_free_values(dict(free, Sx_a=0.0), t, L, data.g, 0.3)
