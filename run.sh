@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Quick start on a fresh machine (Python 3.11+ with pip and venv):
+#   bash run.sh main   install into .venv, generate the URDF, validate it against the paper, export a page
+#   bash run.sh test   install with the test extras and run the whole test suite (notebooks included)
+# Further arguments go to `phantom-description report` or to pytest.
+set -euo pipefail
+cd "$(dirname "$0")"
+venv=.venv
+if [ ! -x "$venv/bin/python" ]; then
+  python3 -m venv "$venv"
+fi
+stamp="$venv/.installed-$(cat pyproject.toml | sha256sum | cut -c1-16)"
+if [ ! -f "$stamp" ]; then
+  "$venv/bin/python" -m pip install -q --upgrade pip
+  "$venv/bin/python" -m pip install -q -e ".[test]"
+  touch "$stamp"
+fi
+cmd=${1:-}
+[ $# -gt 0 ] && shift
+case "$cmd" in
+  main) exec "$venv/bin/phantom-description" report "$@" ;;
+  test) exec "$venv/bin/python" -m pytest --nbmake tests notebooks "$@" ;;
+  *) echo "usage: bash run.sh main|test [args]" >&2; exit 2 ;;
+esac
