@@ -1,0 +1,200 @@
+"""Joint trajectories in the paper's theta for the viewer: CSV loading, limit checks, a workspace sweep.
+
+Trajectory CSV format (docs/visualisation.md):
+
+    time,theta1,theta2,theta3
+    0.0,0.0,0.0,0.0
+    0.5,0.1,0.2,0.15
+
+- a header row naming the columns ``time``, ``theta1``, ``theta2``, ``theta3`` (any order; further
+  columns are ignored);
+- ``time`` in seconds, strictly increasing, at least two rows; the animation starts at the first time;
+- ``theta1..theta3`` the paper's motor angles in radians, theta3 absolute (docs/conventions.md), each
+  inside ``theta_limits`` of the device data file and with theta2 - theta3 inside ``parallelogram_limits``.
+
+Any violation raises :class:`TrajectoryError` (a ValueError) naming the file, line and problem.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "CSV_COLUMNS",
+    "TrajectoryError",
+    "check_thetas",
+    "check_times",
+    "load_trajectory_csv",
+    "workspace_sweep",
+    "resample",
+]
+
+CSV_COLUMNS = ("time", "theta1", "theta2", "theta3")
+#: Slack on the limits [rad], so values written to CSV with a few digits still pass at the bounds.
+LIMIT_TOL = 1e-9
+
+
+class TrajectoryError(ValueError):
+    """A pose or trajectory is malformed or leaves the device's joint limits."""
+
+
+def _limits(data=None) -> tuple[np.ndarray, np.ndarray]:
+    from phantom_description.device_data import load_device_data
+
+    data = data or load_device_data()
+    return data.theta_limits, data.parallelogram_limits
+
+
+def check_thetas(thetas, data=None, what: str = "theta") -> np.ndarray:
+    """``thetas`` as a float array of shape (3,) or (n, 3), checked finite and inside the joint limits.
+
+    Limits: ``theta_limits`` per joint and ``parallelogram_limits`` on theta2 - theta3 (device data file).
+    """
+    try:
+        arr = np.array(thetas, dtype=float)
+    except (TypeError, ValueError) as e:
+        raise TrajectoryError(f"{what} must be numbers, got {thetas!r}: {e}") from None
+    if arr.shape not in {(3,)} and not (arr.ndim == 2 and arr.shape[1] == 3 and arr.shape[0] >= 1):
+        raise TrajectoryError(f"{what} must have shape (3,) or (n, 3) [rad], got shape {arr.shape}")
+    rows = np.atleast_2d(arr)
+    bad = ~np.isfinite(rows).all(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise TrajectoryError(f"{what}{_at(arr, i)} is not finite (NaN or inf): {rows[i].tolist()}")
+    lim, par = _limits(data)
+    for j in range(3):
+        out = (rows[:, j] < lim[j, 0] - LIMIT_TOL) | (rows[:, j] > lim[j, 1] + LIMIT_TOL)
+        if out.any():
+            i = int(np.flatnonzero(out)[0])
+            raise TrajectoryError(
+                f"{what}{_at(arr, i)}: theta{j + 1} = {rows[i, j]:.6g} rad ({math.degrees(rows[i, j]):.2f} deg) "
+                f"is outside the joint limits [{lim[j, 0]:.6g}, {lim[j, 1]:.6g}] rad "
+                f"([{math.degrees(lim[j, 0]):.1f}, {math.degrees(lim[j, 1]):.1f}] deg)")
+    d = rows[:, 1] - rows[:, 2]
+    out = (d < par[0] - LIMIT_TOL) | (d > par[1] + LIMIT_TOL)
+    if out.any():
+        i = int(np.flatnonzero(out)[0])
+        raise TrajectoryError(
+            f"{what}{_at(arr, i)}: theta2 - theta3 = {d[i]:.6g} rad ({math.degrees(d[i]):.2f} deg) is outside "
+            f"the parallelogram limits [{par[0]:.6g}, {par[1]:.6g}] rad "
+            f"([{math.degrees(par[0]):.1f}, {math.degrees(par[1]):.1f}] deg)")
+    return arr
+
+
+def _at(arr: np.ndarray, i: int) -> str:
+    return f" sample {i}" if arr.ndim == 2 else ""
+
+
+def check_times(times, n: int | None = None) -> np.ndarray:
+    """``times`` [s] as a float array of shape (n,), n >= 2, finite and strictly increasing."""
+    try:
+        t = np.array(times, dtype=float)
+    except (TypeError, ValueError) as e:
+        raise TrajectoryError(f"times must be numbers: {e}") from None
+    if t.ndim != 1 or t.size < 2:
+        raise TrajectoryError(f"times must have shape (n,) with n >= 2 samples, got shape {t.shape}")
+    if n is not None and t.size != n:
+        raise TrajectoryError(f"times has {t.size} samples but thetas has {n}")
+    if not np.isfinite(t).all():
+        raise TrajectoryError(f"times must be finite, sample {int(np.flatnonzero(~np.isfinite(t))[0])} is not")
+    steps = np.diff(t)
+    if (steps <= 0).any():
+        i = int(np.flatnonzero(steps <= 0)[0]) + 1
+        raise TrajectoryError(
+            f"times must be strictly increasing: sample {i} has time {t[i]!r} s after {t[i - 1]!r} s")
+    return t
+
+
+def load_trajectory_csv(path: str | os.PathLike, data=None) -> tuple[np.ndarray, np.ndarray]:
+    """Read a trajectory CSV (format in the module docstring) into (times (n,) [s], thetas (n, 3) [rad])."""
+    path = Path(path)
+    try:
+        f = path.open(newline="", encoding="utf-8")
+    except OSError as e:
+        raise type(e)(e.errno, f"cannot read trajectory CSV: {e.strerror}", str(path)) from None
+    with f:
+        reader = csv.reader(f)
+        header = next(reader, None)
+        if header is None:
+            raise TrajectoryError(f"{path}: empty file, expected the header {','.join(CSV_COLUMNS)}")
+        names = [h.strip() for h in header]
+        missing = [c for c in CSV_COLUMNS if c not in names]
+        if missing:
+            raise TrajectoryError(
+                f"{path}: missing column(s) {', '.join(missing)} in header {header!r} "
+                f"(expected {','.join(CSV_COLUMNS)})")
+        cols = [names.index(c) for c in CSV_COLUMNS]
+        values = []
+        for row in reader:
+            line = reader.line_num
+            if not row or all(not c.strip() for c in row):
+                continue
+            if len(row) != len(names):
+                raise TrajectoryError(f"{path}, line {line}: {len(row)} fields, the header has {len(names)}")
+            try:
+                values.append([float(row[k]) for k in cols])
+            except ValueError:
+                raise TrajectoryError(f"{path}, line {line}: not a number in {row!r}") from None
+    if len(values) < 2:
+        raise TrajectoryError(f"{path}: needs at least 2 samples, found {len(values)}")
+    arr = np.asarray(values)
+    try:
+        times = check_times(arr[:, 0])
+        thetas = check_thetas(arr[:, 1:], data, what="theta")
+    except TrajectoryError as e:
+        raise TrajectoryError(f"{path}: {e} (sample k is data line k + 2)") from None
+    return times, thetas
+
+
+def resample(times: np.ndarray, thetas: np.ndarray, fps: float) -> tuple[np.ndarray, np.ndarray]:
+    """Linear interpolation of theta onto t0 + k / fps (plus the last time when it is off that grid).
+
+    Interpolating theta keeps every sample inside the (convex) joint and parallelogram limits.
+    """
+    if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
+        raise TrajectoryError(f"fps must be a positive number, got {fps!r}")
+    t0, t1 = float(times[0]), float(times[-1])
+    n = int(math.floor((t1 - t0) * fps + 1e-9))
+    grid = t0 + np.arange(n + 1) / fps
+    if t1 - grid[-1] > 1e-9:
+        grid = np.append(grid, t1)
+    out = np.stack([np.interp(grid, times, thetas[:, j]) for j in range(3)], axis=1)
+    return grid, out
+
+
+def workspace_sweep(duration: float = 10.0, fps: float = 30, data=None, margin: float = 0.05):
+    """A smooth, periodic trajectory (times (n,) [s], thetas (n, 3) [rad]) that visits the workspace.
+
+    theta1 swings across its range once; (theta2, theta3) trace a 2:3 Lissajous figure over their ranges,
+    pulled towards the centre of the range where it would cross the parallelogram limit, so every sample
+    is inside the joint limits shrunk by ``margin`` (fraction of each range) and the parallelogram limit.
+    The last sample equals the first (seamless loop). Samples at k / fps, k = 0 .. duration * fps.
+    """
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+        raise TrajectoryError(f"duration must be a positive number of seconds, got {duration!r}")
+    if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
+        raise TrajectoryError(f"fps must be a positive number, got {fps!r}")
+    lim, par = _limits(data)
+    n = max(2, int(round(duration * fps)) + 1)
+    t = np.linspace(0.0, float(duration), n)
+    s = 2.0 * np.pi * t / duration
+    centre = lim.mean(axis=1)
+    half = 0.5 * (lim[:, 1] - lim[:, 0]) * (1.0 - 2.0 * margin)
+    wave = np.stack([np.sin(s), np.sin(2.0 * s), np.sin(3.0 * s)], axis=1)  # starts at the centre
+    thetas = centre + half * wave
+    # Parallelogram: theta2 - theta3 in [par0 + m, par1 - m]; shrink towards the centre where needed.
+    lo, hi = par[0] + margin * (par[1] - par[0]), par[1] - margin * (par[1] - par[0])
+    c_d = centre[1] - centre[2]
+    if not lo < c_d < hi:
+        raise TrajectoryError("the centre of the joint ranges violates the parallelogram limit")
+    d = thetas[:, 1] - thetas[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lam = np.where(d > hi, (hi - c_d) / (d - c_d), np.where(d < lo, (lo - c_d) / (d - c_d), 1.0))
+    thetas[:, 1:] = centre[1:] + lam[:, None] * (thetas[:, 1:] - centre[1:])
+    thetas[-1] = thetas[0]
+    return t, check_thetas(thetas, data, what="workspace sweep")

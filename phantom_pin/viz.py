@@ -1,0 +1,248 @@
+"""The arm in meshcat with no display: static HTML pages of a pose or an animated trajectory.
+
+The scene is the URDF's visual geometry (every link, the mimic-driven parallelogram links included, in the
+URDF's material colours) loaded through ``pinocchio.visualize.MeshcatVisualizer`` onto a
+:class:`~phantom_pin.html_export.RecordingWindow`: no meshcat server, no open port. Poses are the paper's
+theta (theta3 absolute), converted with ``phantom_description.kinematics.theta_to_q`` (docs/conventions.md).
+Pages are self-contained (the viewer script inline, no network resource), byte-identical for the same input,
+and written atomically. Usage and the trajectory CSV format: docs/visualisation.md.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .html_export import RecordingWindow, deterministic_ids, write_text_atomic
+from .trajectory import check_thetas, check_times, load_trajectory_csv, resample, workspace_sweep
+
+__all__ = [
+    "ArmScene",
+    "camera_three_quarter",
+    "set_camera",
+    "export_pose_html",
+    "export_trajectory_html",
+    "show_cli",
+]
+
+#: Vertical field of view of meshcat's default camera [deg] (viewer/src/index.js, create_camera).
+MESHCAT_FOV_DEG = 75.0
+#: Three-quarter view: azimuth from the arm's front (+x of base_link, towards the user) towards its
+#: left (+y), and elevation above the horizontal [deg].
+VIEW_AZIMUTH_DEG = 40.0
+VIEW_ELEVATION_DEG = 25.0
+
+
+def _default_paths() -> tuple[str, list[str]]:
+    import phantom_description as pd
+
+    return str(pd.URDF_PATH), [str(pd.PACKAGE_PATH)]
+
+
+def set_camera(vis, target, position) -> None:
+    """Point meshcat's default camera from ``position`` at ``target`` (both in the world frame, z up).
+
+    The orbit target is the origin of ``/Cameras/default``; the camera sits in its child ``rotated``, which
+    is three.js y-up, so a world offset (x, y, z) is the camera position (x, z, -y).
+    """
+    target = np.asarray(target, dtype=float)
+    off = np.asarray(position, dtype=float) - target
+    T = np.eye(4)
+    T[:3, 3] = target
+    vis["/Cameras/default"].set_transform(T)
+    vis["/Cameras/default/rotated/<object>"].set_property("position", [float(off[0]), float(off[2]), float(-off[1])])
+
+
+def camera_three_quarter(lo, hi, fov_deg: float = MESHCAT_FOV_DEG, fill: float = 0.9):
+    """(target, position) framing the world box [lo, hi] from the front-left, above (three-quarter view).
+
+    The camera looks at the box centre from azimuth VIEW_AZIMUTH_DEG, elevation VIEW_ELEVATION_DEG, as close
+    as it can with every box corner inside ``fill`` of the vertical field of view (both ways, so a window at
+    least as wide as it is tall shows the whole box).
+    """
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    target = 0.5 * (lo + hi)
+    az, el = math.radians(VIEW_AZIMUTH_DEG), math.radians(VIEW_ELEVATION_DEG)
+    back = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])  # target -> camera
+    right = np.cross([0.0, 0.0, 1.0], back)
+    right /= np.linalg.norm(right)
+    up = np.cross(back, right)
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]) - target
+    tan_half = fill * math.tan(math.radians(0.5 * fov_deg))
+    # a corner c is in view when |c . up| and |c . right| <= tan_half * (dist - c . back)
+    lateral = np.maximum(np.abs(corners @ up), np.abs(corners @ right))
+    dist = float(np.max(corners @ back + lateral / tan_half))
+    return target, target + dist * back
+
+
+class ArmScene:
+    """The URDF's visual model on a recording meshcat visualizer, posed in the paper's theta.
+
+    ``urdf_path`` defaults to ``phantom_description.URDF_PATH``; ``package_dirs`` to its PACKAGE_PATH (for
+    ``package://`` meshes), else to the directory above the URDF's. The model is built with mimic=True, so
+    q has the URDF's three independent joints and the mimic links follow.
+    """
+
+    def __init__(self, urdf_path: str | os.PathLike | None = None, package_dirs=None, data=None) -> None:
+        import pinocchio as pin
+        from pinocchio.visualize import MeshcatVisualizer
+        import meshcat
+
+        if urdf_path is None:
+            urdf_path, default_dirs = _default_paths()
+            package_dirs = package_dirs if package_dirs is not None else default_dirs
+        urdf_path = Path(urdf_path)
+        if not urdf_path.is_file():
+            raise FileNotFoundError(2, "URDF not found", str(urdf_path))
+        if package_dirs is None:
+            package_dirs = [str(urdf_path.resolve().parent.parent)]
+        self.urdf_path = urdf_path
+        self.data = data
+        self.model = pin.buildModelFromUrdf(str(urdf_path), mimic=True)
+        if self.model.nq != 3:
+            raise ValueError(f"{urdf_path}: expected 3 independent joints (nq = 3), got nq = {self.model.nq}")
+        self.visual_model = pin.buildGeomFromUrdf(
+            self.model, str(urdf_path), pin.GeometryType.VISUAL, package_dirs=list(map(str, package_dirs)))
+        self.window = RecordingWindow()
+        self.vis = meshcat.Visualizer(window=self.window)
+        self.viz = MeshcatVisualizer(self.model, None, self.visual_model)
+        with deterministic_ids():
+            self.viz.initViewer(viewer=self.vis)
+            self.viz.loadViewerModel(rootNodeName="phantom")
+        self._pin = pin
+
+    # -- poses -------------------------------------------------------------------------------------------------
+    def q_of(self, theta) -> np.ndarray:
+        """URDF q of the paper's theta, after checking shape, finiteness and the joint limits."""
+        from phantom_description.kinematics import theta_to_q
+
+        return theta_to_q(check_thetas(theta, self.data))
+
+    def display(self, theta) -> None:
+        """Place every link at the paper's ``theta`` (3,) [rad]."""
+        self.viz.display(self.q_of(theta))
+
+    def geometry_transforms(self, q) -> dict[str, np.ndarray]:
+        """World placement (4x4, with mesh scale) of each visual's meshcat node at URDF ``q``."""
+        from pinocchio.visualize.meshcat_visualizer import applyScalingOnHomegeneousTransform
+
+        pin = self._pin
+        pin.forwardKinematics(self.model, self.viz.data, np.asarray(q, float))
+        pin.updateGeometryPlacements(self.model, self.viz.data, self.visual_model, self.viz.visual_data)
+        out = {}
+        for i, g in enumerate(self.visual_model.geometryObjects):
+            name = self.viz.getViewerNodeName(g, pin.GeometryType.VISUAL)
+            out[name] = applyScalingOnHomegeneousTransform(self.viz.visual_data.oMg[i].homogeneous, g.meshScale)
+        return out
+
+    def bounds(self, qs) -> tuple[np.ndarray, np.ndarray]:
+        """World axis-aligned box holding every visual at every URDF configuration in ``qs`` (n, 3)."""
+        pin = self._pin
+        corners = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
+        pts = []
+        for q in np.atleast_2d(qs):
+            pin.forwardKinematics(self.model, self.viz.data, q)
+            pin.updateGeometryPlacements(self.model, self.viz.data, self.visual_model, self.viz.visual_data)
+            for i, g in enumerate(self.visual_model.geometryObjects):
+                geom = g.geometry
+                geom.computeLocalAABB()
+                a, b = geom.aabb_local.min_ * g.meshScale, geom.aabb_local.max_ * g.meshScale
+                box = a + corners * (b - a)
+                M = self.viz.visual_data.oMg[i]
+                pts.append(box @ M.rotation.T + M.translation)
+        pts = np.concatenate(pts)
+        return pts.min(axis=0), pts.max(axis=0)
+
+    def frame_camera(self, thetas) -> None:
+        """Three-quarter camera preset framing the whole arm at every pose in ``thetas`` (3,) or (n, 3)."""
+        lo, hi = self.bounds(self.q_of(np.atleast_2d(thetas)))
+        set_camera(self.vis, *camera_three_quarter(lo, hi))
+
+    # -- animation -----------------------------------------------------------------------------------------------
+    def animate(self, times, thetas, fps: float = 30, loop: bool = True) -> np.ndarray:
+        """Record an animation of ``thetas`` (n, 3) [rad] at ``times`` (n,) [s], played at real speed.
+
+        The trajectory is resampled at ``fps`` (linear in theta); keyframes are at k / fps s from the first
+        time, three.js interpolates between them. Returns the keyframe poses (m, 3).
+        """
+        from meshcat.animation import Animation
+
+        thetas = check_thetas(thetas, self.data)
+        if thetas.ndim != 2:
+            raise ValueError(f"thetas must have shape (n, 3), got {thetas.shape}")
+        times = check_times(times, n=thetas.shape[0])
+        grid, samples = resample(times, thetas, fps)
+        anim = Animation(default_framerate=fps)
+        for t, q in zip(grid - grid[0], self.q_of(samples)):
+            frame = anim.at_frame(self.vis, float(t * fps))
+            for name, T in self.geometry_transforms(q).items():
+                frame[name].set_transform(T)
+        self.display(samples[0])
+        self.vis.set_animation(anim, play=True, repetitions=math.inf if loop else 1)
+        return samples
+
+    # -- output ---------------------------------------------------------------------------------------------------
+    def static_html(self) -> str:
+        """The self-contained page of the scene as recorded so far."""
+        return self.vis.static_html()
+
+    def render_static(self, height: int = 400):
+        """The scene inline in a notebook (meshcat's srcdoc iframe; no server)."""
+        return self.vis.render_static(height=height)
+
+
+def export_pose_html(theta, path, urdf_path=None) -> Path:
+    """Write the static page of the arm at the paper's ``theta`` (3,) [rad] to ``path``; returns ``path``."""
+    scene = ArmScene(urdf_path)
+    scene.display(theta)
+    scene.frame_camera(theta)
+    return write_text_atomic(path, scene.static_html())
+
+
+def export_trajectory_html(times, thetas, path, fps: float = 30, urdf_path=None) -> Path:
+    """Write the static page of the arm following ``thetas`` (n, 3) [rad] at ``times`` (n,) [s], looping.
+
+    Played at real speed from the first time; resampled at ``fps``. Returns ``path``.
+    """
+    scene = ArmScene(urdf_path)
+    samples = scene.animate(times, thetas, fps=fps)
+    scene.frame_camera(samples)
+    return write_text_atomic(path, scene.static_html())
+
+
+def show_cli(html: str, theta: list[float] | None = None, trajectory: str | None = None) -> int:
+    """``phantom-description show --html FILE [--theta T1 T2 T3 | --trajectory workspace|FILE.csv]``.
+
+    Writes the page, prints one summary line, returns 0; on bad input prints the error to stderr and
+    returns 1 (2 for contradictory arguments). With neither theta nor trajectory: the zero configuration.
+    """
+    prog = "phantom-description show"
+    if theta is not None and trajectory is not None:
+        print(f"{prog}: error: give --theta or --trajectory, not both", file=sys.stderr)
+        return 2
+    start = time.perf_counter()
+    try:
+        if trajectory is None:
+            pose = np.zeros(3) if theta is None else theta
+            out = export_pose_html(pose, html)
+            what = f"pose theta = {np.array2string(np.asarray(pose, float), precision=4)} rad"
+        else:
+            if trajectory == "workspace":
+                times, thetas = workspace_sweep()
+                source = "workspace sweep"
+            else:
+                times, thetas = load_trajectory_csv(trajectory)
+                source = trajectory
+            out = export_trajectory_html(times, thetas, html)
+            what = f"trajectory {source}, {len(times)} samples over {times[-1] - times[0]:.3g} s, looping"
+    except (ValueError, OSError) as e:
+        print(f"{prog}: error: {e}", file=sys.stderr)
+        return 1
+    size = out.stat().st_size
+    print(f"wrote {out} ({what}; {size / 1e6:.2f} MB, {time.perf_counter() - start:.2f} s)")
+    return 0
