@@ -91,3 +91,13 @@ def test_missing_and_malformed_files(tmp_path):
     bad.write_text("schema_version = 1\n")
     with pytest.raises(DeviceDataError, match="missing key 'sources'"):
         load_device_data(bad)
+
+
+def test_estimated_limits_reproduce_the_vendor_workspace(data):
+    """The estimated ranges give a reachable workspace with the vendor's extents to within 6 mm per axis
+    (measured 386 x 266 x 195 mm against 381 x 267 x 191 mm; docs/limits.md)."""
+    from phantom_description.workspace import workspace_extents
+
+    L = data.lengths()
+    ext = workspace_extents(data.theta_limits, data.parallelogram_limits, L["l1"], L["l2"], n=41)
+    assert np.abs(ext - data.vendor_workspace).max() < 0.006

@@ -1,0 +1,36 @@
+"""The reachable workspace of the tool point from the joint limits (parallelogram limit included).
+
+Used to estimate the turret and shoulder ranges against the vendor's nominal workspace (docs/limits.md).
+Axes of the spatial frame {s}: width = x (lateral), height = y, depth = z (docs/conventions.md).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["tool_points", "workspace_extents"]
+
+
+def tool_points(theta_limits, parallelogram_limits, l1: float, l2: float, n: int = 25) -> np.ndarray:
+    """Tool points in {s} [m] of an n x n x n grid over the theta box, keeping the parallelogram-feasible ones.
+
+    Eq. (4): p = (sin t1 r, l2 + l1 sin t2 - l2 cos t3, -l1 + cos t1 r), r = l1 cos t2 + l2 sin t3.
+    """
+    lim = np.asarray(theta_limits, dtype=float)
+    par = np.asarray(parallelogram_limits, dtype=float)
+    if lim.shape != (3, 2) or par.shape != (2,) or not np.all(lim[:, 0] < lim[:, 1]):
+        raise ValueError("theta_limits must be (3, 2) increasing [lower, upper] rows; parallelogram_limits (2,)")
+    g = [np.linspace(lo, hi, n) for lo, hi in lim]
+    t1, t2, t3 = (a.ravel() for a in np.meshgrid(*g, indexing="ij"))
+    ok = (t2 - t3 >= par[0]) & (t2 - t3 <= par[1])
+    t1, t2, t3 = t1[ok], t2[ok], t3[ok]
+    r = l1 * np.cos(t2) + l2 * np.sin(t3)
+    return np.stack([np.sin(t1) * r, l2 + l1 * np.sin(t2) - l2 * np.cos(t3), -l1 + np.cos(t1) * r], -1)
+
+
+def workspace_extents(theta_limits, parallelogram_limits, l1: float, l2: float, n: int = 25) -> np.ndarray:
+    """Width x height x depth [m] of the tool point's reachable set (bounding box over the grid)."""
+    p = tool_points(theta_limits, parallelogram_limits, l1, l2, n)
+    if len(p) == 0:
+        raise ValueError("no configuration satisfies the joint and parallelogram limits")
+    return np.ptp(p, axis=0)
