@@ -53,7 +53,7 @@ def test_eq1_printed_is_wrong():
     printed = modified_dh_sym(al, a, th, d)
     printed[0, 1] = sp.sin(th)
     assert sp.simplify(printed - product) != sp.zeros(4, 4)
-    assert sp.simplify(printed[:3, :3].det() - 1) != 0  # the printed block is not a rotation
+    assert sp.simplify(printed[:3, :3].det() - sp.cos(2 * th)) == 0  # not a rotation: det = cos(2 theta)
     # and the printed matrix does not give eq. (3)-(4) from Table 1 either (checked numerically at one pose)
     theta = np.array([0.3, -0.2, 0.5])
     T = np.eye(4)

@@ -1,0 +1,133 @@
+"""Identifiable (base) parameters of the paper's model: which combinations of pi the torques determine.
+
+The 12 columns of Y_d (eq. 9a-9c, errata E3-E5) obey four exact linear relations for every state,
+
+    y_.8 = y_.5 + 2 y_.4,   y_.9 = y_.3 + 2 y_.1,   y_.2 + y_.3 = 2 y_.7,   y_.5 + y_.6 = 2 y_.7,
+
+so rank Y_d = 8 and rank Y = 8 + 6 = 14 (friction columns are independent): no experiment can
+separate the 18 values of Table 2, only the 14 base parameters beta = K pi. The basis chosen here is
+the coefficients of the closed-form M and N (phantom_pin.closed_form.mass_matrix):
+
+    M11 = beta_A + beta_B2 cos 2t2 + beta_B3 cos 2t3 + 2 pi10 cos t2 sin t3,
+    M22 = beta_D2, M33 = beta_D3, M23 = -pi10 sin(t2 - t3), N = (0, pi11 cos t2, pi12 sin t3),
+
+plus the six friction parameters. Explanation, ranks and Table 2's values: docs/parameters.md.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .closed_form import PI, _pi, regressor
+
+__all__ = [
+    "BASE_NAMES",
+    "BASE_DEFINITIONS",
+    "BASE_MATRIX",
+    "COLUMN_RELATIONS",
+    "RANK_RTOL",
+    "base_parameters",
+    "base_regressor",
+    "numerical_rank",
+    "regressor_ranks",
+    "TABLE2_BASE",
+]
+
+#: Names of the 14 base parameters: 8 dynamic combinations, then the 6 friction parameters of eq. (14).
+BASE_NAMES: tuple[str, ...] = (
+    "beta_A", "beta_B3", "beta_B2", "beta_D2", "beta_D3", "pi10", "pi11", "pi12",
+    "pi13", "pi14", "pi15", "pi16", "pi17", "pi18",
+)
+
+#: Definitions in the paper's pi (eq. 10a-10l, 14) and their meaning in the mass matrix / gravity.
+BASE_DEFINITIONS: dict[str, str] = {
+    "beta_A": "pi2 + pi3 + pi5 + pi6 + pi7 + pi8 + pi9   (mean of M11, turret inertia) [kg m^2]",
+    "beta_B3": "pi2 - pi3 - pi9   (cos 2theta3 amplitude of M11) [kg m^2]",
+    "beta_B2": "pi5 - pi6 + pi8   (cos 2theta2 amplitude of M11) [kg m^2]",
+    "beta_D2": "pi4 + 2 pi8   (M22) [kg m^2]",
+    "beta_D3": "pi1 + 2 pi9   (M33) [kg m^2]",
+    "pi10": "pi10   (-M23 / sin(theta2 - theta3); M11 term 2 pi10 cos theta2 sin theta3) [kg m^2]",
+    "pi11": "pi11   (N2 / cos theta2) [N m]",
+    "pi12": "pi12   (N3 / sin theta3) [N m]",
+    **{f"pi{k}": f"pi{k}   (friction, eq. 14) [{'N m' if k <= 15 else 'N m s/rad'}]" for k in range(13, 19)},
+}
+
+
+def _base_matrix() -> np.ndarray:
+    K = np.zeros((14, 18))
+    rows = {
+        0: {2: 1, 3: 1, 5: 1, 6: 1, 7: 1, 8: 1, 9: 1},
+        1: {2: 1, 3: -1, 9: -1},
+        2: {5: 1, 6: -1, 8: 1},
+        3: {4: 1, 8: 2},
+        4: {1: 1, 9: 2},
+        5: {10: 1},
+        6: {11: 1},
+        7: {12: 1},
+        **{8 + j: {13 + j: 1} for j in range(6)},
+    }
+    for r, coeffs in rows.items():
+        for k, c in coeffs.items():
+            K[r, k - 1] = c
+    K.setflags(write=False)
+    return K
+
+
+#: beta = BASE_MATRIX @ pi, shape (14, 18).
+BASE_MATRIX: np.ndarray = _base_matrix()
+
+#: Rows n with Y_d @ n = 0 for every state (columns pi1..pi12): the four relations above, shape (4, 12).
+COLUMN_RELATIONS: np.ndarray = np.array([
+    [0, 0, 0, 2, 1, 0, 0, -1, 0, 0, 0, 0],   # y8 = y5 + 2 y4
+    [2, 0, 1, 0, 0, 0, 0, 0, -1, 0, 0, 0],   # y9 = y3 + 2 y1
+    [0, 1, 1, 0, 0, 0, -2, 0, 0, 0, 0, 0],   # y2 + y3 = 2 y7
+    [0, 0, 0, 0, 1, 1, -2, 0, 0, 0, 0, 0],   # y5 + y6 = 2 y7
+], dtype=float)
+COLUMN_RELATIONS.setflags(write=False)
+
+#: Relative singular-value threshold of :func:`numerical_rank`. Regressor entries are O(1) for states with
+#: O(1) rates, so exact null directions give sigma / sigma_max ~ 1e-16 (rounding), while the smallest
+#: true singular value over 200 random states is ~0.1 of the largest; 1e-9 sits far from both.
+RANK_RTOL = 1e-9
+
+
+def base_parameters(pi=PI) -> np.ndarray:
+    """Base parameters beta (14,) = BASE_MATRIX @ pi of the 18 parameters pi (eq. 17), names BASE_NAMES."""
+    return BASE_MATRIX @ _pi(pi)
+
+
+def base_regressor(theta, dtheta, ddtheta) -> np.ndarray:
+    """Base regressor (..., 3, 14) with regressor(...) @ pi == base_regressor(...) @ base_parameters(pi).
+
+    Columns from the regressor Y of eq. (16) (y_.k its k-th column): beta_A: y_.7, beta_B3: y_.2 - y_.7,
+    beta_B2: y_.5 - y_.7, beta_D2: y_.4, beta_D3: y_.1, then y_.10, y_.11, y_.12 and the friction y_.13..18.
+    """
+    Y = regressor(theta, dtheta, ddtheta)
+    c = lambda k: Y[..., k - 1]  # noqa: E731 - 1-based column, as in the paper
+    cols = [c(7), c(2) - c(7), c(5) - c(7), c(4), c(1), c(10), c(11), c(12)] + [c(k) for k in range(13, 19)]
+    return np.stack(cols, axis=-1)
+
+
+def numerical_rank(A, rtol: float = RANK_RTOL) -> tuple[int, np.ndarray]:
+    """Rank of matrix A (n, m) by SVD: singular values above rtol * sigma_max; returns (rank, singular values)."""
+    s = np.linalg.svd(np.asarray(A, dtype=float), compute_uv=False)
+    return int(np.sum(s > rtol * s[0])), s
+
+
+def regressor_ranks(n_states: int = 200, seed: int = 0, rtol: float = RANK_RTOL) -> dict[str, object]:
+    """Ranks of Y_d, Y and the base regressor stacked over random states (theta uniform in [-pi, pi],
+    rates and accelerations standard normal). Returns ranks and singular values (rank 8, 14, 14)."""
+    rng = np.random.default_rng(seed)
+    th = rng.uniform(-np.pi, np.pi, (n_states, 3))
+    dq, ddq = rng.normal(size=(2, n_states, 3))
+    Y = regressor(th, dq, ddq).reshape(-1, 18)
+    Yb = base_regressor(th, dq, ddq).reshape(-1, 14)
+    out: dict[str, object] = {}
+    for name, A in (("Y_d", Y[:, :12]), ("Y", Y), ("Y_base", Yb)):
+        out[f"rank_{name}"], out[f"sv_{name}"] = numerical_rank(A, rtol)
+    return out
+
+
+#: Table 2's base parameters in SI (names BASE_NAMES).
+TABLE2_BASE: np.ndarray = base_parameters(PI)
+TABLE2_BASE.setflags(write=False)
