@@ -1,0 +1,111 @@
+"""The main job (`phantom-description report`): generate the URDF, validate it against the paper, export a page.
+
+Validation compares the URDF through Pinocchio (mimic model, paper coordinates) with the paper's closed
+form at random states inside the joint limits, with the error measure of tests/test_model.py:
+max over the sample of the max-norm difference / max over the sample of the reference's max-norm.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["run_report", "validate", "TOLERANCE"]
+
+#: Relative tolerance of every check (as in the tests).
+TOLERANCE = 1e-10
+
+
+def _sample(data, n: int, rng: np.random.Generator) -> np.ndarray:
+    lim, par = data.theta_limits, data.parallelogram_limits
+    out = np.empty((0, 3))
+    while len(out) < n:
+        th = rng.uniform(lim[:, 0], lim[:, 1], size=(2 * n, 3))
+        d = th[:, 1] - th[:, 2]
+        out = np.vstack([out, th[(d >= par[0]) & (d <= par[1])]])
+    return out[:n]
+
+
+def validate(samples: int = 10000, seed: int = 0) -> dict[str, float]:
+    """Relative errors, Pinocchio on the URDF vs the closed form (and the base combinations vs Table 2)."""
+    from phantom_description.device_data import load_device_data
+    from phantom_description.inertia import base_combinations, base_targets, pi_segments, table2_bodies
+
+    from . import closed_form as cf
+    from .model import load
+
+    if samples < 1:
+        raise ValueError(f"samples must be at least 1, got {samples}")
+    data = load_device_data()
+    model = load()
+    fast = model.fast
+    rng = np.random.default_rng(seed)
+    th = _sample(data, samples, rng)
+    dth, ddth = rng.normal(scale=2.0, size=th.shape), rng.normal(scale=20.0, size=th.shape)
+    ref = {
+        "FK, eq. (3)-(4)": cf.forward_kinematics(th),
+        "spatial Jacobian, eq. (5)": cf.spatial_jacobian(th),
+        "body Jacobian, eq. (6) recovered": cf.body_jacobian(th),
+        "mass matrix": cf.mass_matrix(th),
+        "gravity": cf.gravity(th),
+        "C(theta, dtheta) dtheta": np.einsum("nij,nj->ni", cf.coriolis_matrix(th, dth), dth),
+        "inverse dynamics Y pi, eq. (15)": cf.inverse_dynamics(th, dth, ddth),
+    }
+    got = {k: np.empty_like(v) for k, v in ref.items()}
+    for i in range(samples):
+        t, v, a = th[i], dth[i], ddth[i]
+        got["FK, eq. (3)-(4)"][i] = fast.forward_kinematics(t)
+        got["spatial Jacobian, eq. (5)"][i] = fast.jacobian(t, "spatial")
+        got["body Jacobian, eq. (6) recovered"][i] = fast.jacobian(t, "body")
+        got["mass matrix"][i] = fast.mass_matrix(t)
+        got["gravity"][i] = fast.gravity(t)
+        got["C(theta, dtheta) dtheta"][i] = fast.coriolis_matrix(t, v) @ v
+        got["inverse dynamics Y pi, eq. (15)"][i] = fast.inverse_dynamics(t, v, a, friction=True)
+    out = {}
+    for k in ref:
+        scale = max(np.abs(ref[k]).max(), 1e-12)
+        out[k] = float(np.abs(got[k] - ref[k]).max() / scale)
+    L = data.lengths()
+    want = base_targets(data)
+    out["base combinations vs Table 2"] = float(
+        np.abs(base_combinations(pi_segments(table2_bodies(data), L, data.g)) / want - 1).max())
+    return out
+
+
+def run_report(html: str | Path = "phantom_premium_1_5.html", samples: int = 10000) -> int:
+    """Generate (or, from a wheel, check) the URDF, validate it, export the pose page; print a report.
+
+    Returns 0 if every check is within :data:`TOLERANCE`, 1 otherwise.
+    """
+    from phantom_description.generate import check_urdf_files, write_urdf
+    from phantom_description.paths import PACKAGE_PATH
+
+    from .viz import export_pose_html
+
+    print("PHANToM Premium 1.5: main job")
+    t0 = time.perf_counter()
+    if (PACKAGE_PATH / "pyproject.toml").is_file():
+        path = write_urdf()
+        print(f"  URDF generated: {path} ({1e3 * (time.perf_counter() - t0):.0f} ms)")
+    else:
+        stale = check_urdf_files()
+        print(f"  URDF shipped with the package: {'up to date' if not stale else 'STALE: ' + ', '.join(stale)}")
+        if stale:
+            return 1
+    t0 = time.perf_counter()
+    errors = validate(samples)
+    print(f"  validation against the paper at {samples} random states inside the limits "
+          f"({time.perf_counter() - t0:.1f} s); relative errors:")
+    ok = True
+    for name, err in errors.items():
+        flag = "ok" if err <= TOLERANCE else "FAIL"
+        ok &= err <= TOLERANCE
+        print(f"    {name:<36s} {err:9.1e}  {flag}")
+    t0 = time.perf_counter()
+    page = export_pose_html(np.zeros(3), html)
+    print(f"  page: {page} ({page.stat().st_size / 1e6:.2f} MB, {time.perf_counter() - t0:.1f} s); "
+          "open it in a browser")
+    print("  result:", "all checks passed" if ok else "SOME CHECKS FAILED")
+    return 0 if ok else 1
