@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ._atomic import atomic_write_text
+from .files import atomic_write_text
 from .device_data import DeviceData, load_device_data
 from .paths import PACKAGE_PATH, URDF_PATH
 from .urdf_writer import generate_urdf, packaged_urdf_path

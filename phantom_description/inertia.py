@@ -398,7 +398,7 @@ def main(argv: list[str] | None = None) -> int:
     """``python -m phantom_description.inertia [--write]``: solve the free values; print or store them."""
     import argparse
 
-    from ._atomic import atomic_write_text
+    from .files import atomic_write_text
     from .device_data import load_device_data
 
     parser = argparse.ArgumentParser(prog="python -m phantom_description.inertia", description=main.__doc__)

@@ -17,8 +17,6 @@ Nothing here knows about the PHANToM; ``phantom_pin.viz`` builds the arm's scene
 from __future__ import annotations
 
 import contextlib
-import os
-import tempfile
 import threading
 import uuid as _uuid
 import warnings
@@ -27,13 +25,15 @@ from pathlib import Path
 
 import umsgpack
 
+from phantom_description.files import atomic_write_text
+
 with warnings.catch_warnings():  # meshcat imports its server, which imports the deprecated zmq.eventloop.ioloop
     warnings.simplefilter("ignore", DeprecationWarning)
     import meshcat.geometry
     from meshcat.servers.tree import SceneTree, find_node, walk
     from meshcat.servers.zmqserver import VIEWER_ROOT, create_command
 
-__all__ = ["RecordingWindow", "deterministic_ids", "write_text_atomic", "viewer_script"]
+__all__ = ["RecordingWindow", "deterministic_ids", "viewer_script"]
 
 #: Commands the meshcat server records into its scene tree (zmqserver.MESHCAT_COMMANDS).
 _RECORDED = ("set_transform", "set_object", "delete", "set_property", "set_animation")
@@ -164,34 +164,3 @@ def deterministic_ids() -> Iterator[None]:
             yield
         finally:
             meshcat.geometry.uuid = saved
-
-
-def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
-    """Write ``text`` (UTF-8) to ``path`` through a temporary file in the same directory and os.replace.
-
-    Either the complete new file is in place or ``path`` is untouched; on error the temporary file is
-    removed and an OSError naming ``path`` is raised.
-    """
-    path = Path(path)
-    parent = path.parent
-    if path.is_dir():
-        raise IsADirectoryError(21, "output path is a directory", str(path))
-    if not parent.is_dir():
-        raise FileNotFoundError(2, "output directory does not exist", str(parent))
-    data = text.encode("utf-8")
-    try:
-        fd, tmp = tempfile.mkstemp(dir=parent, prefix=f".{path.name}.", suffix=".tmp")
-    except OSError as e:
-        raise type(e)(e.errno, f"cannot create a file in {parent}: {e.strerror}", str(path)) from e
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
-    return path

@@ -18,7 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .html_export import RecordingWindow, deterministic_ids, write_text_atomic
+from phantom_description.files import atomic_write_text
+
+from .html_export import RecordingWindow, deterministic_ids
 from .trajectory import check_thetas, check_times, load_trajectory_csv, resample, workspace_sweep
 
 __all__ = [
@@ -201,7 +203,7 @@ def export_pose_html(theta, path, urdf_path=None) -> Path:
     scene = ArmScene(urdf_path)
     scene.display(theta)
     scene.frame_camera(theta)
-    return write_text_atomic(path, scene.static_html())
+    return atomic_write_text(path, scene.static_html())
 
 
 def export_trajectory_html(times, thetas, path, fps: float = 30, urdf_path=None) -> Path:
@@ -212,7 +214,7 @@ def export_trajectory_html(times, thetas, path, fps: float = 30, urdf_path=None)
     scene = ArmScene(urdf_path)
     samples = scene.animate(times, thetas, fps=fps)
     scene.frame_camera(samples)
-    return write_text_atomic(path, scene.static_html())
+    return atomic_write_text(path, scene.static_html())
 
 
 def show_cli(html: str, theta: list[float] | None = None, trajectory: str | None = None) -> int:

@@ -22,7 +22,8 @@ from browser import project_urdf, write_tiny_arm_urdf  # noqa: E402
 from phantom_description.device_data import load_device_data  # noqa: E402
 from phantom_description.kinematics import theta_to_q  # noqa: E402
 from phantom_pin import viz  # noqa: E402
-from phantom_pin.html_export import RecordingWindow, deterministic_ids, write_text_atomic  # noqa: E402
+from phantom_description.files import atomic_write_text as write_text_atomic  # noqa: E402
+from phantom_pin.html_export import RecordingWindow, deterministic_ids  # noqa: E402
 from phantom_pin.trajectory import (  # noqa: E402
     TrajectoryError, check_thetas, load_trajectory_csv, workspace_sweep)
 

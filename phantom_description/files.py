@@ -12,13 +12,15 @@ __all__ = ["atomic_write_bytes", "atomic_write_text"]
 def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     """Write ``data`` to ``path`` atomically; raise OSError naming the path if it cannot be written."""
     path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
+    folder = path.parent
+    if path.is_dir():
+        raise IsADirectoryError(21, f"cannot write {path}: it is a directory", str(path))
     if not folder.is_dir():
-        raise OSError(f"cannot write {path}: folder {folder} does not exist")
+        raise FileNotFoundError(2, f"cannot write {path}: folder {folder} does not exist", str(folder))
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
     except OSError as e:
-        raise OSError(f"cannot write {path}: {e.strerror or e}") from None
+        raise type(e)(e.errno, f"cannot write {path}: {e.strerror or e}", str(path)) from None
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
