@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["tool_points", "workspace_extents"]
+__all__ = ["tool_points", "workspace_extents", "sample_theta"]
 
 
 def tool_points(theta_limits, parallelogram_limits, l1: float, l2: float, n: int = 25) -> np.ndarray:
@@ -34,3 +34,17 @@ def workspace_extents(theta_limits, parallelogram_limits, l1: float, l2: float, 
     if len(p) == 0:
         raise ValueError("no configuration satisfies the joint and parallelogram limits")
     return np.ptp(p, axis=0)
+
+
+def sample_theta(theta_limits, parallelogram_limits, n: int, rng: np.random.Generator) -> np.ndarray:
+    """n configurations theta [rad], uniform inside the joint and parallelogram limits (rejection sampling)."""
+    lim = np.asarray(theta_limits, dtype=float)
+    par = np.asarray(parallelogram_limits, dtype=float)
+    if n < 0:
+        raise ValueError(f"n must be non-negative, got {n}")
+    out = np.empty((0, 3))
+    while len(out) < n:
+        th = rng.uniform(lim[:, 0], lim[:, 1], size=(2 * n, 3))
+        d = th[:, 1] - th[:, 2]
+        out = np.vstack([out, th[(d >= par[0]) & (d <= par[1])]])
+    return out[:n]

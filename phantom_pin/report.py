@@ -18,20 +18,11 @@ __all__ = ["run_report", "validate", "TOLERANCE"]
 TOLERANCE = 1e-10
 
 
-def _sample(data, n: int, rng: np.random.Generator) -> np.ndarray:
-    lim, par = data.theta_limits, data.parallelogram_limits
-    out = np.empty((0, 3))
-    while len(out) < n:
-        th = rng.uniform(lim[:, 0], lim[:, 1], size=(2 * n, 3))
-        d = th[:, 1] - th[:, 2]
-        out = np.vstack([out, th[(d >= par[0]) & (d <= par[1])]])
-    return out[:n]
-
-
 def validate(samples: int = 10000, seed: int = 0) -> dict[str, float]:
     """Relative errors, Pinocchio on the URDF vs the closed form (and the base combinations vs Table 2)."""
     from phantom_description.device_data import load_device_data
     from phantom_description.inertia import base_combinations, base_targets, pi_segments, table2_bodies
+    from phantom_description.workspace import sample_theta
 
     from . import closed_form as cf
     from .model import load
@@ -42,7 +33,7 @@ def validate(samples: int = 10000, seed: int = 0) -> dict[str, float]:
     model = load()
     fast = model.fast
     rng = np.random.default_rng(seed)
-    th = _sample(data, samples, rng)
+    th = sample_theta(data.theta_limits, data.parallelogram_limits, samples, rng)
     dth, ddth = rng.normal(scale=2.0, size=th.shape), rng.normal(scale=20.0, size=th.shape)
     ref = {
         "FK, eq. (3)-(4)": cf.forward_kinematics(th),

@@ -31,14 +31,10 @@ def rng():
 
 
 def sample_theta_in_limits(data, n: int, rng: np.random.Generator) -> np.ndarray:
-    """n joint configurations inside the per-joint and parallelogram limits (rejection sampling)."""
-    lim, par = data.theta_limits, data.parallelogram_limits
-    out = np.empty((0, 3))
-    while len(out) < n:
-        th = rng.uniform(lim[:, 0], lim[:, 1], size=(2 * n, 3))
-        d = th[:, 1] - th[:, 2]
-        out = np.vstack([out, th[(d >= par[0]) & (d <= par[1])]])
-    return out[:n]
+    """n joint configurations inside the per-joint and parallelogram limits."""
+    from phantom_description.workspace import sample_theta
+
+    return sample_theta(data.theta_limits, data.parallelogram_limits, n, rng)
 
 
 def eq34_numeric(theta, L1=0.215, L2=0.170):
