@@ -13,12 +13,12 @@ from typing import Literal
 
 __all__ = ["Primitive", "MATERIALS", "link_primitives"]
 
-#: Device colours (RGBA): black base, dark grey turret and hubs, anodised aluminium arm and drums.
+#: Device colours (RGBA): black base and gimbal, dark grey turret and hubs, aluminium tubes and capstan drums.
 MATERIALS = {
     "phantom_black": (0.06, 0.06, 0.07, 1.0),
     "phantom_grey": (0.22, 0.23, 0.25, 1.0),
     "aluminium": (0.80, 0.81, 0.83, 1.0),
-    "drum_blue": (0.18, 0.36, 0.62, 1.0),
+    "drum_aluminium": (0.66, 0.67, 0.70, 1.0),
     "motor_silver": (0.62, 0.63, 0.66, 1.0),
 }
 
@@ -50,7 +50,7 @@ def link_primitives(lengths: dict[str, float], shoulder_height: float) -> dict[s
         "turret": [
             Primitive("column", "box", (0.0, (column_bottom + column_top) / 2, -0.01),
                       (0.07, column_top - column_bottom, 0.07), "phantom_grey"),
-            Primitive("turret_drum", "cylinder", (0.0, column_bottom + 0.004, 0.0), (0.09, 0.008), "drum_blue", "y"),
+            Primitive("turret_drum", "cylinder", (0.0, column_bottom + 0.004, 0.0), (0.09, 0.008), "drum_aluminium", "y"),
             Primitive("yoke_left", "box", (0.042, -0.012, -0.01), (0.008, 0.06, 0.06), "phantom_grey"),
             Primitive("yoke_right", "box", (-0.042, -0.012, -0.01), (0.008, 0.06, 0.06), "phantom_grey"),
             Primitive("motor2", "cylinder", (0.03, -0.06, -0.075), (0.0125, 0.058), "motor_silver", "x"),
@@ -59,19 +59,19 @@ def link_primitives(lengths: dict[str, float], shoulder_height: float) -> dict[s
         "upper_arm": [
             Primitive("upper_arm_tube", "cylinder", (0.0, 0.0, l1 / 2), (0.0065, l1), "aluminium", "z"),
             Primitive("shoulder_hub", "cylinder", (0.0, 0.0, 0.0), (0.012, 0.07), "phantom_grey", "x"),
-            Primitive("capstan2", "cylinder", (0.032, 0.0, 0.0), (0.055, 0.006), "drum_blue", "x"),
+            Primitive("capstan2", "cylinder", (0.032, 0.0, 0.0), (0.055, 0.006), "drum_aluminium", "x"),
             Primitive("counterweight2", "box", (0.0, 0.0, -0.045), (0.03, 0.028, 0.03), "phantom_black"),
         ],
         "rear_link": [
             Primitive("rear_arm", "box", (lateral_linkage, -l3 / 2, 0.0), (0.008, l3 + 0.012, 0.012), "aluminium"),
-            Primitive("capstan3", "cylinder", (-0.032, 0.0, 0.0), (0.055, 0.006), "drum_blue", "x"),
+            Primitive("capstan3", "cylinder", (-0.032, 0.0, 0.0), (0.055, 0.006), "drum_aluminium", "x"),
             Primitive("counterweight3", "cylinder", (lateral_linkage, l5, 0.0), (0.018, 0.03), "phantom_black", "x"),
         ],
         "parallel_link": [
             Primitive("parallel_rod", "cylinder", (lateral_linkage, -l3, l1 / 2), (0.004, l1), "aluminium", "z"),
         ],
         "forearm": [
-            Primitive("elbow_hub", "cylinder", (-0.008, 0.0, l1), (0.009, 0.04), "phantom_grey", "x"),
+            Primitive("elbow_hub", "cylinder", (-0.011, 0.0, l1), (0.007, 0.026), "phantom_grey", "x"),
             Primitive("forearm_tube", "cylinder", (0.0, -l2 / 2, l1), (0.005, l2), "aluminium", "y"),
             Primitive("gimbal", "sphere", (0.0, -l2, l1), (0.013,), "phantom_black"),
             Primitive("stylus", "cylinder", (0.0, -l2, l1 + 0.05), (0.0055, 0.09), "phantom_grey", "z"),

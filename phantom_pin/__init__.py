@@ -13,12 +13,18 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["load"]
+#: Public names, imported on first use (module that holds each).
+_LAZY = {
+    "load": "model", "PhantomModel": "model", "JointLimitError": "model", "JointLimitWarning": "model",
+    "FrictionWarning": "friction", "JointFriction": "friction", "load_friction": "friction",
+    "simulate": "simulation", "energy": "simulation",
+}
+__all__ = sorted(_LAZY)
 
 
 def __getattr__(name: str) -> Any:
-    if name == "load":
-        from .model import load
+    if name in _LAZY:
+        import importlib
 
-        return load
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
     raise AttributeError(f"module 'phantom_pin' has no attribute {name!r}")

@@ -16,7 +16,7 @@
   <material name="phantom_black"><color rgba="0.06 0.06 0.07 1"/></material>
   <material name="phantom_grey"><color rgba="0.22 0.23 0.25 1"/></material>
   <material name="aluminium"><color rgba="0.8 0.81 0.83 1"/></material>
-  <material name="drum_blue"><color rgba="0.18 0.36 0.62 1"/></material>
+  <material name="drum_aluminium"><color rgba="0.66 0.67 0.7 1"/></material>
   <material name="motor_silver"><color rgba="0.62 0.63 0.66 1"/></material>
   <link name="base_link">
     <visual name="base_plate">
@@ -67,7 +67,7 @@
     <visual name="turret_drum">
       <origin xyz="0 0 -0.151" rpy="0 0 1.5707963267948966"/>
       <geometry><cylinder radius="0.09" length="0.008"/></geometry>
-      <material name="drum_blue"/>
+      <material name="drum_aluminium"/>
     </visual>
     <collision name="turret_drum">
       <origin xyz="0 0 -0.151" rpy="0 0 1.5707963267948966"/>
@@ -137,7 +137,7 @@
     <visual name="capstan2">
       <origin xyz="0 0 -0.032" rpy="3.141592653589793 0 3.141592653589793"/>
       <geometry><cylinder radius="0.055" length="0.006"/></geometry>
-      <material name="drum_blue"/>
+      <material name="drum_aluminium"/>
     </visual>
     <collision name="capstan2">
       <origin xyz="0 0 -0.032" rpy="3.141592653589793 0 3.141592653589793"/>
@@ -160,13 +160,13 @@
       <inertia ixx="1.222208e-07" ixy="0" ixz="0" iyy="4.8526686999999995e-05" iyz="0" izz="4.85807338e-05"/>
     </inertial>
     <visual name="elbow_hub">
-      <origin xyz="0 0 0.008" rpy="3.141592653589793 0 -1.5707963267948966"/>
-      <geometry><cylinder radius="0.009" length="0.04"/></geometry>
+      <origin xyz="0 0 0.011" rpy="3.141592653589793 0 -1.5707963267948966"/>
+      <geometry><cylinder radius="0.007" length="0.026"/></geometry>
       <material name="phantom_grey"/>
     </visual>
     <collision name="elbow_hub">
-      <origin xyz="0 0 0.008" rpy="3.141592653589793 0 -1.5707963267948966"/>
-      <geometry><cylinder radius="0.009" length="0.04"/></geometry>
+      <origin xyz="0 0 0.011" rpy="3.141592653589793 0 -1.5707963267948966"/>
+      <geometry><cylinder radius="0.007" length="0.026"/></geometry>
     </collision>
     <visual name="forearm_tube">
       <origin xyz="0.085 0 0" rpy="0 1.5707963267948966 -3.141592653589793"/>
@@ -216,7 +216,7 @@
     <visual name="capstan3">
       <origin xyz="0 0 0.032" rpy="3.141592653589793 0 -1.5707963267948966"/>
       <geometry><cylinder radius="0.055" length="0.006"/></geometry>
-      <material name="drum_blue"/>
+      <material name="drum_aluminium"/>
     </visual>
     <collision name="capstan3">
       <origin xyz="0 0 0.032" rpy="3.141592653589793 0 -1.5707963267948966"/>

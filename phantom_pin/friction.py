@@ -1,0 +1,188 @@
+"""Joint friction of the Premium 1.5: Coulomb plus viscous, eq. (11)-(14), with Table 2's values.
+
+Friction acts on the paper's motor angles theta (theta3 absolute; docs/conventions.md). Following
+eq. (15), tau = Y pi, the friction torque ``tau_f`` of eq. (11) is what the motors must ADD to the
+rigid-body torque, so the power friction dissipates is ``dtheta . tau_f`` and per joint
+
+    dtheta_i tau_f_i = pi_fc_i |dtheta_i| + pi_fv_i dtheta_i^2 >= 0   iff   |dtheta_i| <= pi_fc_i / |pi_fv_i|
+
+when pi_fv_i < 0. Table 2's viscous values are negative (pi16..pi18 = -57e-4, -35e-4, -5e-4 N m s/rad),
+so the identified model is dissipative only below those speeds (12.4, 7.2, 49.6 rad/s); outside it the
+checked functions warn with :class:`FrictionWarning`. The identified values are kept as identified.
+The smooth variant replaces sgn(dtheta) by tanh(dtheta / velocity_scale) for simulation.
+Numbers, tool-tip speeds and why the URDF carries no friction: docs/friction.md.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from phantom_description.device_data import DeviceData, load_device_data
+
+__all__ = [
+    "FrictionWarning",
+    "DEFAULT_VELOCITY_SCALE",
+    "JointFriction",
+    "coulomb_viscous",
+    "smooth_coulomb_viscous",
+    "load_friction",
+]
+
+#: Velocity scale [rad/s] of the smooth Coulomb term tanh(dtheta / scale) (docs/friction.md): it
+#: reaches 96 % of the Coulomb value at 2 x scale = 0.1 rad/s (about 2 cm/s at the tool tip). Its slope
+#: at rest pi_fc / scale makes a stiff mode: the fastest eigenvalue of M^-1 diag(pi_fc / scale) is below
+#: 1080 1/s at any angle (time constant > 0.9 ms), so RK4 (stable to |lambda dt| <= 2.78) is stable up to
+#: dt = 2.5 ms; dt = 1 ms has a margin of 2.5 (tests/test_friction.py measures it).
+DEFAULT_VELOCITY_SCALE = 0.05
+
+
+class FrictionWarning(UserWarning):
+    """A joint speed lies outside the range in which the identified friction (eq. 11) is dissipative."""
+
+
+def coulomb_viscous(dtheta, coulomb, viscous) -> np.ndarray:
+    """Eq. (11)/(12): tau_f = pi_fc sgn(dtheta) + pi_fv dtheta, elementwise, shape of ``dtheta``.
+
+    sgn is numpy's sign (sgn(0) = 0), as in phantom_pin.closed_form.regressor_friction (eq. 13).
+    No checking (the fast path); see :meth:`JointFriction.torque` for the checked one.
+    """
+    return coulomb * np.sign(dtheta) + viscous * dtheta
+
+
+def smooth_coulomb_viscous(dtheta, coulomb, viscous, velocity_scale) -> np.ndarray:
+    """Smooth eq. (11): tau_f = pi_fc tanh(dtheta / velocity_scale) + pi_fv dtheta (for simulation)."""
+    return coulomb * np.tanh(dtheta / velocity_scale) + viscous * dtheta
+
+
+def _dissipative_speed(coulomb: np.ndarray, viscous: np.ndarray) -> np.ndarray:
+    out = np.full(3, np.inf)
+    neg = viscous < 0.0
+    out[neg] = coulomb[neg] / -viscous[neg]
+    return out
+
+
+def _smooth_dissipative_speed(coulomb: np.ndarray, viscous: np.ndarray, scale: float) -> np.ndarray:
+    """Root w > 0 of pi_fc tanh(w / s) = |pi_fv| w per joint (bisection; inf if pi_fv >= 0)."""
+    out = np.full(3, np.inf)
+    for i in range(3):
+        a, b = coulomb[i], -viscous[i]
+        if b <= 0.0:
+            continue
+        if a / scale <= b:  # slope at 0 already below |pi_fv| w: never dissipative away from 0
+            out[i] = 0.0
+            continue
+        lo, hi = 0.0, a / b  # f(w) = a tanh(w/s) - b w: > 0 just above 0, <= 0 at a / b
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            if a * np.tanh(mid / scale) - b * mid > 0.0:
+                lo = mid
+            else:
+                hi = mid
+        out[i] = lo
+    return out
+
+
+def _vec3(x, name: str) -> np.ndarray:
+    try:
+        x = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real array of shape (..., 3), got {type(x).__name__}") from None
+    if x.ndim == 0 or x.shape[-1] != 3:
+        raise ValueError(f"{name} must have shape (..., 3), got {x.shape}")
+    if not np.all(np.isfinite(x)):
+        raise ValueError(f"{name} must be finite (no NaN or inf)")
+    return x
+
+
+@dataclass(frozen=True)
+class JointFriction:
+    """Coulomb + viscous friction on theta1..theta3, eq. (11)-(14).
+
+    ``coulomb`` = (pi13, pi14, pi15) [N m], ``viscous`` = (pi16, pi17, pi18) [N m s/rad] (eq. 14),
+    ``velocity_scale`` [rad/s] of the smooth variant. Build with :func:`load_friction` (Table 2).
+    """
+
+    coulomb: np.ndarray
+    viscous: np.ndarray
+    velocity_scale: float = DEFAULT_VELOCITY_SCALE
+    dissipative_speed: np.ndarray = field(init=False, repr=False)
+    smooth_dissipative_speed: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        c = np.array(self.coulomb, dtype=float)
+        v = np.array(self.viscous, dtype=float)
+        s = float(self.velocity_scale)
+        if c.shape != (3,) or v.shape != (3,) or not (np.all(np.isfinite(c)) and np.all(np.isfinite(v))):
+            raise ValueError(f"coulomb and viscous must be finite vectors of 3, got {c!r}, {v!r}")
+        if np.any(c < 0.0):
+            raise ValueError(f"Coulomb friction pi13..pi15 must be >= 0 N m, got {c}")
+        if not (np.isfinite(s) and s > 0.0):
+            raise ValueError(f"velocity_scale must be a positive finite speed [rad/s], got {self.velocity_scale!r}")
+        for a in (c, v):
+            a.setflags(write=False)
+        ds, dss = _dissipative_speed(c, v), _smooth_dissipative_speed(c, v, s)
+        for a in (ds, dss):
+            a.setflags(write=False)
+        object.__setattr__(self, "coulomb", c)
+        object.__setattr__(self, "viscous", v)
+        object.__setattr__(self, "velocity_scale", s)
+        # |dtheta_i| at which eq. (11) stops dissipating: pi_fc_i / |pi_fv_i| (inf if pi_fv_i >= 0).
+        object.__setattr__(self, "dissipative_speed", ds)
+        # The same for the smooth variant (slightly below: tanh < 1).
+        object.__setattr__(self, "smooth_dissipative_speed", dss)
+
+    @property
+    def pi(self) -> np.ndarray:
+        """pi_f = (pi_fc1..3, pi_fv1..3), eq. (14) (Table 2's pi13..pi18)."""
+        return np.concatenate([self.coulomb, self.viscous])
+
+    # -- fast path: no checks, no warnings -----------------------------------------------------------------------
+    def torque_unchecked(self, dtheta, smooth: bool = False) -> np.ndarray:
+        """Eq. (11) (or its smooth variant) without any checking; for 1 kHz loops."""
+        if smooth:
+            return smooth_coulomb_viscous(dtheta, self.coulomb, self.viscous, self.velocity_scale)
+        return coulomb_viscous(dtheta, self.coulomb, self.viscous)
+
+    # -- checked ---------------------------------------------------------------------------------------------------
+    def is_dissipative(self, dtheta, smooth: bool = False) -> np.ndarray:
+        """Per joint, whether ``dtheta_i tau_f_i >= 0`` holds at this speed, shape of ``dtheta`` (bool)."""
+        dtheta = _vec3(dtheta, "dtheta")
+        limit = self.smooth_dissipative_speed if smooth else self.dissipative_speed
+        return np.abs(dtheta) <= limit
+
+    def check_speed(self, dtheta, smooth: bool = False, stacklevel: int = 2) -> None:
+        """Warn (:class:`FrictionWarning`) if a speed is outside the dissipative range."""
+        ok = self.is_dissipative(dtheta, smooth)
+        if not np.all(ok):
+            limit = self.smooth_dissipative_speed if smooth else self.dissipative_speed
+            joints = sorted({int(j) + 1 for j in np.nonzero(~ok)[-1]})
+            peak = np.max(np.abs(np.asarray(dtheta, dtype=float)).reshape(-1, 3), axis=0)
+            warnings.warn(
+                f"joint speed outside the range where the identified friction (eq. 11, Table 2's negative "
+                f"viscous pi16..pi18) is dissipative: joints {joints}, max |dtheta| = {peak.round(3).tolist()} "
+                f"rad/s, dissipative up to {limit.round(3).tolist()} rad/s (docs/friction.md)",
+                FrictionWarning, stacklevel=stacklevel + 1)
+
+    def torque(self, dtheta, smooth: bool = False) -> np.ndarray:
+        """Friction torque tau_f of eq. (11)-(12), shape (..., 3), added to the motor torque (eq. 15).
+
+        ``smooth=True`` uses tanh(dtheta / velocity_scale) for sgn(dtheta). ``dtheta`` must be finite with
+        last axis 3; a speed outside the dissipative range warns with :class:`FrictionWarning`.
+        """
+        dtheta = _vec3(dtheta, "dtheta")
+        self.check_speed(dtheta, smooth, stacklevel=2)
+        return self.torque_unchecked(dtheta, smooth)
+
+    def power(self, dtheta, smooth: bool = False) -> np.ndarray:
+        """Power dissipated by friction, dtheta . tau_f [W], shape (...,); >= 0 inside the range."""
+        dtheta = _vec3(dtheta, "dtheta")
+        return np.sum(dtheta * self.torque_unchecked(dtheta, smooth), axis=-1)
+
+
+def load_friction(data: DeviceData | None = None, velocity_scale: float = DEFAULT_VELOCITY_SCALE) -> JointFriction:
+    """Table 2's friction, pi13..pi18 of the data file (eq. 14), as a :class:`JointFriction`."""
+    pi = (data or load_device_data()).pi_table2
+    return JointFriction(coulomb=pi[12:15], viscous=pi[15:18], velocity_scale=velocity_scale)

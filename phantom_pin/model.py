@@ -1,0 +1,519 @@
+"""The Pinocchio model of the Premium 1.5 in the paper's coordinates theta (eq. 2-7, 15).
+
+:func:`load` builds the URDF's <mimic> model (nq = nv = 3, q = T theta) and answers in theta
+(radians, theta3 absolute) with the paper's (v; w) Jacobians: docs/conventions.md.
+
+Only the Pinocchio algorithms that are exact on mimic models are called on it: rnea, crba,
+nonLinearEffects, computeGeneralizedGravity, frame kinematics and Jacobians, centerOfMass. What is
+wrong or refused there is built otherwise (docs/toolchain.md):
+
+- Coriolis matrix: ``computeCoriolisMatrix`` is wrong on mimic models. With the mimic map
+  q_full = G q + c (constant G, c) of the 5-joint tree (mimic=False), M_q = G^T M_full G and the
+  Christoffel symbols transform as a tensor, so C_q = G^T C_full(G q + c, G v) G, exactly. Pinocchio's
+  C_full is the Christoffel one (tests compare it with the closed form's Christoffel C).
+- Forward dynamics: ``aba``/``forwardDynamics`` are refused; ddtheta = solve(M, tau - h - tau_f).
+- Potential energy: ``computePotentialEnergy`` is refused; V = -m g . c_com from ``centerOfMass``.
+
+Two faces:
+
+- :class:`PhantomModel` (what :func:`load` returns) checks every input: shape (3,), finite; angles
+  against the joint limits (per-joint theta limits and theta2 - theta3, the parallelogram), inclusive
+  to :data:`LIMIT_TOL`, with the policy ``model.limits``: ``"raise"`` (default, :class:`JointLimitError`),
+  ``"warn"`` (:class:`JointLimitWarning`) or ``"ignore"``. Speeds outside friction's dissipative
+  range warn with :class:`phantom_pin.friction.FrictionWarning`.
+- ``model.fast`` (:class:`FastModel`): the same methods with no validation at all, for 1 kHz loops.
+  Arguments must be float arrays of shape (3,); garbage in, garbage out.
+
+Torques are generalised forces on theta (tau_theta = T^T tau_q). Friction argument of the dynamics:
+``False`` (none), ``True`` (eq. 11 with sgn) or ``"smooth"`` (tanh, docs/friction.md).
+"""
+
+from __future__ import annotations
+
+import warnings
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from phantom_description.device_data import DeviceData, load_device_data
+from phantom_description.kinematics import T_THETA_TO_Q, q_to_theta, theta_to_q
+from phantom_description.loaders import check_urdf_path, load_pinocchio
+
+from .friction import DEFAULT_VELOCITY_SCALE, JointFriction, load_friction
+
+__all__ = [
+    "LIMIT_POLICIES",
+    "LIMIT_TOL",
+    "JointLimitError",
+    "JointLimitWarning",
+    "FastModel",
+    "PhantomModel",
+    "load",
+    "mimic_map",
+]
+
+LIMIT_POLICIES = ("raise", "warn", "ignore")
+#: Tolerance [rad] of the joint-limit checks: limits are inclusive to this (round trips through q).
+LIMIT_TOL = 1e-9
+TOOL_FRAME = "tool_frame"
+SPATIAL_FRAME = "spatial_frame"
+
+
+class JointLimitError(ValueError):
+    """theta outside the joint limits (policy ``limits="raise"``)."""
+
+
+class JointLimitWarning(UserWarning):
+    """theta outside the joint limits (policy ``limits="warn"``)."""
+
+
+def mimic_map(urdf_path: str | Path, full_model: pin.Model, mimic_model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
+    """(G, c) with q_full = G q + c: the URDF's <mimic> joints as a constant linear map.
+
+    ``full_model`` is the mimic=False tree (one coordinate per joint), ``mimic_model`` the mimic=True
+    model whose q are the independent joints. Read from the URDF's <mimic multiplier offset>.
+    """
+    root = ET.parse(str(urdf_path)).getroot()
+    mimics = {}
+    for j in root.iter("joint"):
+        m = j.find("mimic")
+        if m is not None:
+            mimics[j.get("name")] = (m.get("joint"), float(m.get("multiplier", "1")), float(m.get("offset", "0")))
+    independent = {}
+    for jid in range(1, mimic_model.njoints):
+        if mimic_model.joints[jid].nq == 1:
+            independent[mimic_model.names[jid]] = mimic_model.joints[jid].idx_q
+        elif mimic_model.joints[jid].nq != 0:
+            raise ValueError(f"{urdf_path}: joint {mimic_model.names[jid]} is not a 1-dof joint")
+    G = np.zeros((full_model.nq, mimic_model.nq))
+    c = np.zeros(full_model.nq)
+    for jid in range(1, full_model.njoints):
+        name, row = full_model.names[jid], full_model.joints[jid].idx_q
+        if full_model.joints[jid].nq != 1:
+            raise ValueError(f"{urdf_path}: joint {name} is not a 1-dof joint")
+        if name in independent:
+            G[row, independent[name]] = 1.0
+        elif name in mimics:
+            master, mult, off = mimics[name]
+            if master not in independent:
+                raise ValueError(f"{urdf_path}: joint {name} mimics {master}, which is not an independent joint")
+            G[row, independent[master]] = mult
+            c[row] = off
+        else:
+            raise ValueError(f"{urdf_path}: joint {name} is neither independent nor a <mimic> joint")
+    return G, c
+
+
+def _friction_mode(friction) -> int:
+    """0 none, 1 eq. (11) with sgn, 2 smooth (tanh)."""
+    if friction is False or friction is None:
+        return 0
+    if friction is True or friction == "exact":
+        return 1
+    if friction == "smooth":
+        return 2
+    raise ValueError(f"friction must be False, True ('exact') or 'smooth', got {friction!r}")
+
+
+class FastModel:
+    """Unchecked face of :class:`PhantomModel`: same methods, no validation, no warnings.
+
+    For 1 kHz inner loops: arguments must be finite float arrays of shape (3,) (theta radians,
+    theta3 absolute); nothing is checked, joint limits are not looked at. Each call is one or two
+    Pinocchio calls plus the map tau_theta = T^T tau_q. Not thread-safe (shares Pinocchio data).
+    """
+
+    def __init__(self, model: pin.Model, full_model: pin.Model, G: np.ndarray, c: np.ndarray,
+                 friction: JointFriction) -> None:
+        self.model, self.data = model, model.createData()
+        self.full_model, self.full_data = full_model, full_model.createData()
+        self.friction_model = friction
+        self._T = np.array(T_THETA_TO_Q)
+        self._Tt = self._T.T.copy()
+        self._GT = G @ self._T  # q_full = GT theta + c
+        self._GTt = self._GT.T.copy()
+        self._c = np.array(c, dtype=float)
+        self._fc, self._fv, self._vs = friction.coulomb, friction.viscous, friction.velocity_scale
+        self.tool_id = model.getFrameId(TOOL_FRAME)
+        self.spatial_id = model.getFrameId(SPATIAL_FRAME)
+        for name, fid in ((TOOL_FRAME, self.tool_id), (SPATIAL_FRAME, self.spatial_id)):
+            if fid >= model.nframes:
+                raise ValueError(f"URDF has no frame '{name}'")
+        if model.frames[self.spatial_id].parentJoint != 0:
+            raise ValueError(f"'{SPATIAL_FRAME}' must be fixed to the base (parent joint universe)")
+        # {s} is fixed to base_link (= Pinocchio's world): X_sw maps world twists (v; w) into {s}.
+        self._oMs_inv = model.frames[self.spatial_id].placement.inverse()
+        self._X_sw = self._oMs_inv.action.copy()
+        self._total_mass = float(pin.computeTotalMass(model))
+
+    # -- coordinates ---------------------------------------------------------------------------------------------
+    @staticmethod
+    def to_q(theta) -> np.ndarray:
+        """q = T theta = (theta1, theta2, theta3 - theta2)."""
+        return np.array((theta[0], theta[1], theta[2] - theta[1]))
+
+    @staticmethod
+    def from_q(q) -> np.ndarray:
+        """theta = T^-1 q = (q1, q2, q2 + q3)."""
+        return np.array((q[0], q[1], q[1] + q[2]))
+
+    @staticmethod
+    def _tt(x) -> np.ndarray:
+        """T^T x: generalised forces on q to forces on theta."""
+        return np.array((x[0], x[1] - x[2], x[2]))
+
+    # -- kinematics ----------------------------------------------------------------------------------------------
+    def forward_kinematics(self, theta) -> np.ndarray:
+        """4x4 pose of tool_frame in spatial_frame (eq. 2-4)."""
+        q = self.to_q(theta)
+        pin.forwardKinematics(self.model, self.data, q)
+        oMt = pin.updateFramePlacement(self.model, self.data, self.tool_id)
+        return (self._oMs_inv * oMt).homogeneous
+
+    def jacobian(self, theta, kind: str = "spatial") -> np.ndarray:
+        """6x3 Jacobian w.r.t. theta, rows (v; w): 'spatial' J^s (eq. 5) or 'body' J^b (eq. 6)."""
+        q = self.to_q(theta)
+        if kind == "body":
+            return pin.computeFrameJacobian(self.model, self.data, q, self.tool_id, pin.LOCAL) @ self._T
+        if kind == "spatial":
+            Jw = pin.computeFrameJacobian(self.model, self.data, q, self.tool_id, pin.WORLD)
+            return self._X_sw @ Jw @ self._T
+        raise ValueError(f"kind must be 'spatial' or 'body', got {kind!r}")
+
+    # -- dynamics ------------------------------------------------------------------------------------------------
+    def mass_matrix(self, theta) -> np.ndarray:
+        """M_theta = T^T M_q T (crba, symmetrised)."""
+        M = pin.crba(self.model, self.data, self.to_q(theta))
+        return self._Tt @ (0.5 * (M + M.T)) @ self._T
+
+    def coriolis_matrix(self, theta, dtheta) -> np.ndarray:
+        """Christoffel C_theta = (G T)^T C_full (G T) of the 5-joint tree (module docstring)."""
+        qf = self._GT @ theta + self._c
+        vf = self._GT @ dtheta
+        Cf = pin.computeCoriolisMatrix(self.full_model, self.full_data, qf, vf)
+        return self._GTt @ Cf @ self._GT
+
+    def gravity(self, theta) -> np.ndarray:
+        """N(theta) of eq. (7): T^T g_q (computeGeneralizedGravity)."""
+        return self._tt(pin.computeGeneralizedGravity(self.model, self.data, self.to_q(theta)))
+
+    def nonlinear_effects(self, theta, dtheta) -> np.ndarray:
+        """C dtheta + N of eq. (7) (nonLinearEffects), no friction."""
+        return self._tt(pin.nonLinearEffects(self.model, self.data, self.to_q(theta), self.to_q(dtheta)))
+
+    def friction(self, dtheta, smooth: bool = False) -> np.ndarray:
+        """tau_f of eq. (11) (smooth: tanh variant); see phantom_pin.friction."""
+        if smooth:
+            return self._fc * np.tanh(dtheta / self._vs) + self._fv * dtheta
+        return self._fc * np.sign(dtheta) + self._fv * dtheta
+
+    def _friction_torque(self, dtheta, friction):
+        if friction is False:
+            return None
+        if friction == "smooth":
+            return self._fc * np.tanh(dtheta / self._vs) + self._fv * dtheta
+        return self._fc * np.sign(dtheta) + self._fv * dtheta
+
+    def inverse_dynamics(self, theta, dtheta, ddtheta, friction=True) -> np.ndarray:
+        """tau = M ddtheta + C dtheta + N (+ tau_f): rnea, eq. (7) / (15)."""
+        tq = pin.rnea(self.model, self.data, self.to_q(theta), self.to_q(dtheta), self.to_q(ddtheta))
+        tau = np.array((tq[0], tq[1] - tq[2], tq[2]))
+        f = self._friction_torque(dtheta, friction)
+        return tau if f is None else tau + f
+
+    def forward_dynamics(self, theta, dtheta, tau, friction=True) -> np.ndarray:
+        """ddtheta = M^-1 (tau - C dtheta - N - tau_f), M and h from crba and nonLinearEffects.
+
+        Solved in q: M_q ddq = T^-T (tau - tau_f) - h_q, ddtheta = T^-1 ddq (same as M_theta = T^T M_q T).
+        """
+        q = self.to_q(theta)
+        M = pin.crba(self.model, self.data, q)
+        h = pin.nonLinearEffects(self.model, self.data, q, self.to_q(dtheta))
+        f = self._friction_torque(dtheta, friction)
+        u = tau if f is None else tau - f
+        rhs = np.array((u[0] - h[0], u[1] + u[2] - h[1], u[2] - h[2]))  # T^-T u - h_q
+        ddq = np.linalg.solve(0.5 * (M + M.T), rhs)
+        return np.array((ddq[0], ddq[1], ddq[1] + ddq[2]))
+
+    # -- energy --------------------------------------------------------------------------------------------------
+    def kinetic_energy(self, theta, dtheta) -> float:
+        """0.5 dtheta^T M(theta) dtheta [J]."""
+        return 0.5 * float(dtheta @ self.mass_matrix(theta) @ dtheta)
+
+    def potential_energy(self, theta) -> float:
+        """-m_total g_vec . c_com [J], c_com in base_link (centerOfMass; zero at the base_link origin)."""
+        com = pin.centerOfMass(self.model, self.data, self.to_q(theta))
+        return -self._total_mass * float(self.model.gravity.linear @ com)
+
+
+class PhantomModel:
+    """The Premium 1.5 in the paper's coordinates theta, with checked inputs (module docstring).
+
+    Attributes: ``pin_model`` / ``pin_data`` (mimic model, q = T theta), ``full_model`` (5-joint tree),
+    ``G``, ``c`` (q_full = G q + c), ``T`` (q = T theta), ``theta_limits`` (3, 2) and
+    ``parallelogram_limits`` (2,) [rad] (data file; plain attributes, may be replaced, e.g. by the
+    data file's ``outer_theta_limits``), ``limits`` (policy), ``friction_model``
+    (:class:`phantom_pin.friction.JointFriction`, Table 2), ``g`` [m/s^2], ``fast`` (:class:`FastModel`).
+    """
+
+    def __init__(self, robot, full_model: pin.Model, urdf_path: Path, data: DeviceData, limits: str = "raise",
+                 velocity_scale: float = DEFAULT_VELOCITY_SCALE) -> None:
+        model = robot.model
+        if model.nq != 3 or model.nv != 3:
+            raise ValueError(f"{urdf_path}: expected a 3-dof mimic model (nq = nv = 3), got nq={model.nq}, nv={model.nv}")
+        self.robot = robot
+        self.urdf_path = Path(urdf_path)
+        self.device_data = data
+        self.g = data.g
+        # Gravity from the data file (the value Table 2 was computed with), along -z of base_link = -y of {s}.
+        for m in (model, full_model):
+            m.gravity = pin.Motion(np.array([0.0, 0.0, -self.g]), np.zeros(3))
+        self.G, self.c = mimic_map(self.urdf_path, full_model, model)
+        self.T = np.array(T_THETA_TO_Q)
+        self.theta_limits = np.array(data.theta_limits)
+        self.parallelogram_limits = np.array(data.parallelogram_limits)
+        for a in (self.G, self.c, self.T):
+            a.setflags(write=False)
+        self.friction_model = load_friction(data, velocity_scale)
+        self.fast = FastModel(model, full_model, self.G, self.c, self.friction_model)
+        self.pin_model, self.pin_data = self.fast.model, self.fast.data
+        self.full_model = full_model
+        self.limits = limits
+        self._check_mimic_map()
+
+    # -- policy and checks ---------------------------------------------------------------------------------------
+    @property
+    def limits(self) -> str:
+        """Joint-limit policy of the checked methods: 'raise' (default), 'warn' or 'ignore'."""
+        return self._limits
+
+    @limits.setter
+    def limits(self, policy: str) -> None:
+        if policy not in LIMIT_POLICIES:
+            raise ValueError(f"limits must be one of {LIMIT_POLICIES}, got {policy!r}")
+        self._limits = policy
+
+    def _check_mimic_map(self) -> None:
+        """The URDF's <mimic> read as (G, c) must place every body as Pinocchio's mimic model does."""
+        q = np.array([0.3, -0.2, 0.4])
+        pin.forwardKinematics(self.pin_model, self.pin_data, q)
+        pin.forwardKinematics(self.full_model, self.fast.full_data, self.G @ q + self.c)
+        for jid in range(1, self.full_model.njoints):
+            a = self.pin_data.oMi[self.pin_model.getJointId(self.full_model.names[jid])]
+            if not a.isApprox(self.fast.full_data.oMi[jid], 1e-12):
+                raise ValueError(f"{self.urdf_path}: mimic map disagrees with Pinocchio at {self.full_model.names[jid]}")
+
+    @staticmethod
+    def _vec(x, name: str) -> np.ndarray:
+        try:
+            x = np.asarray(x, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be a real vector of shape (3,), got {type(x).__name__}") from None
+        if x.shape != (3,):
+            raise ValueError(f"{name} must have shape (3,), got {x.shape}")
+        if not np.all(np.isfinite(x)):
+            raise ValueError(f"{name} must be finite (no NaN or inf), got {x}")
+        return x
+
+    @staticmethod
+    def _batch(x, name: str) -> np.ndarray:
+        try:
+            x = np.asarray(x, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be a real array of shape (N, 3), got {type(x).__name__}") from None
+        if x.ndim != 2 or x.shape[1] != 3:
+            raise ValueError(f"{name} must have shape (N, 3), got {x.shape}")
+        if not np.all(np.isfinite(x)):
+            raise ValueError(f"{name} must be finite (no NaN or inf)")
+        return x
+
+    @property
+    def theta_limits(self) -> np.ndarray:
+        """(3, 2) [lower, upper] of theta1..theta3 [rad] (data file; may be replaced)."""
+        return self._theta_limits
+
+    @theta_limits.setter
+    def theta_limits(self, lim) -> None:
+        lim = np.array(lim, dtype=float)
+        if lim.shape != (3, 2) or not np.all(lim[:, 0] < lim[:, 1]):
+            raise ValueError(f"theta_limits must be a (3, 2) array of increasing [lower, upper] pairs, got {lim!r}")
+        lim.setflags(write=False)
+        self._theta_limits = lim
+        self._lim_list = (lim + [-LIMIT_TOL, LIMIT_TOL]).tolist()
+
+    @property
+    def parallelogram_limits(self) -> np.ndarray:
+        """[lower, upper] of theta2 - theta3 [rad] (data file; may be replaced)."""
+        return self._parallelogram_limits
+
+    @parallelogram_limits.setter
+    def parallelogram_limits(self, lim) -> None:
+        lim = np.array(lim, dtype=float)
+        if lim.shape != (2,) or not lim[0] < lim[1]:
+            raise ValueError(f"parallelogram_limits must be an increasing [lower, upper] pair, got {lim!r}")
+        lim.setflags(write=False)
+        self._parallelogram_limits = lim
+        self._plim_list = (lim + [-LIMIT_TOL, LIMIT_TOL]).tolist()
+
+    def within_limits(self, theta) -> np.ndarray:
+        """Whether theta (..., 3) is inside the theta limits and the parallelogram limit (to LIMIT_TOL)."""
+        theta = np.asarray(theta, dtype=float)
+        lim, plim = self.theta_limits, self.parallelogram_limits
+        ok = np.all((theta >= lim[:, 0] - LIMIT_TOL) & (theta <= lim[:, 1] + LIMIT_TOL), axis=-1)
+        d = theta[..., 1] - theta[..., 2]
+        return ok & (d >= plim[0] - LIMIT_TOL) & (d <= plim[1] + LIMIT_TOL)
+
+    def check_limits(self, theta, stacklevel: int = 2) -> None:
+        """Apply the ``limits`` policy to theta (..., 3)."""
+        if self._limits == "ignore":
+            return
+        ok = self.within_limits(theta)
+        if np.all(ok):
+            return
+        theta = np.asarray(theta, dtype=float)
+        first = theta.reshape(-1, 3)[int(np.flatnonzero(~np.ravel(ok))[0])]
+        msg = (f"theta outside the joint limits ({int(np.size(ok) - np.count_nonzero(ok))} state(s)); first: "
+               f"theta = {first.tolist()} rad, theta2 - theta3 = {first[1] - first[2]:.6g} rad; limits theta "
+               f"{self.theta_limits.round(6).tolist()} rad, theta2 - theta3 {self.parallelogram_limits.round(6).tolist()} "
+               f"rad (policy limits={self._limits!r}; radians expected, not degrees)")
+        if self._limits == "raise":
+            raise JointLimitError(msg)
+        warnings.warn(msg, JointLimitWarning, stacklevel=stacklevel + 1)
+
+    def _theta(self, theta) -> np.ndarray:
+        theta = self._vec(theta, "theta")
+        if self._limits != "ignore":
+            t1, t2, t3 = theta.tolist()  # scalar test first: cheaper than the vectorised one
+            (a1, b1), (a2, b2), (a3, b3) = self._lim_list
+            pa, pb = self._plim_list
+            if not (a1 <= t1 <= b1 and a2 <= t2 <= b2 and a3 <= t3 <= b3 and pa <= t2 - t3 <= pb):
+                self.check_limits(theta, stacklevel=3)
+        return theta
+
+    def _friction_arg(self, dtheta, friction):
+        mode = _friction_mode(friction)
+        if mode:
+            w = (self.friction_model.smooth_dissipative_speed if mode == 2 else self.friction_model.dissipative_speed)
+            if not all(abs(x) <= y for x, y in zip(dtheta.tolist(), w.tolist())):
+                self.friction_model.check_speed(dtheta, smooth=mode == 2, stacklevel=3)
+        return (False, True, "smooth")[mode]
+
+    # -- coordinates ---------------------------------------------------------------------------------------------
+    @staticmethod
+    def to_q(theta) -> np.ndarray:
+        """URDF joint coordinates q = T theta, shape (..., 3) (no limit check)."""
+        return theta_to_q(theta)
+
+    @staticmethod
+    def from_q(q) -> np.ndarray:
+        """The paper's theta = T^-1 q, shape (..., 3) (no limit check)."""
+        return q_to_theta(q)
+
+    # -- kinematics ----------------------------------------------------------------------------------------------
+    def forward_kinematics(self, theta) -> np.ndarray:
+        """4x4 pose of tool_frame {t} in spatial_frame {s}, eq. (2)-(4)."""
+        return self.fast.forward_kinematics(self._theta(theta))
+
+    def jacobian(self, theta, kind: str = "spatial") -> np.ndarray:
+        """6x3 manipulator Jacobian w.r.t. theta, rows (v; w): ``kind='spatial'`` J^s eq. (5), ``'body'`` J^b eq. (6).
+
+        J^s: V^s = (p_dot - w x p; w) in {s} (Pinocchio WORLD Jacobian moved from base_link into {s});
+        J^b: the twist of {t} in its own axes (Pinocchio LOCAL). Both times T (dq = T dtheta).
+        """
+        if kind not in ("spatial", "body"):
+            raise ValueError(f"kind must be 'spatial' or 'body', got {kind!r}")
+        return self.fast.jacobian(self._theta(theta), kind)
+
+    # -- dynamics ------------------------------------------------------------------------------------------------
+    def mass_matrix(self, theta) -> np.ndarray:
+        """M(theta) of eq. (7), 3x3 symmetric: T^T crba T."""
+        return self.fast.mass_matrix(self._theta(theta))
+
+    def coriolis_matrix(self, theta, dtheta) -> np.ndarray:
+        """C(theta, dtheta) of eq. (7), Christoffel: C dtheta = h - N and Mdot - 2C skew-symmetric."""
+        theta = self._theta(theta)
+        return self.fast.coriolis_matrix(theta, self._vec(dtheta, "dtheta"))
+
+    def gravity(self, theta) -> np.ndarray:
+        """N(theta) of eq. (7) [N m]."""
+        return self.fast.gravity(self._theta(theta))
+
+    def nonlinear_effects(self, theta, dtheta) -> np.ndarray:
+        """h = C dtheta + N of eq. (7), no friction [N m]."""
+        theta = self._theta(theta)
+        return self.fast.nonlinear_effects(theta, self._vec(dtheta, "dtheta"))
+
+    def friction(self, dtheta, smooth: bool = False) -> np.ndarray:
+        """Friction torque tau_f of eq. (11) (Table 2), warns outside the dissipative range."""
+        return self.friction_model.torque(self._vec(dtheta, "dtheta"), smooth=smooth)
+
+    def inverse_dynamics(self, theta, dtheta, ddtheta, friction=True) -> np.ndarray:
+        """Motor torques tau = M ddtheta + C dtheta + N (+ tau_f), eq. (7) / (15) (rnea + friction)."""
+        theta = self._theta(theta)
+        dtheta, ddtheta = self._vec(dtheta, "dtheta"), self._vec(ddtheta, "ddtheta")
+        return self.fast.inverse_dynamics(theta, dtheta, ddtheta, self._friction_arg(dtheta, friction))
+
+    def forward_dynamics(self, theta, dtheta, tau, friction=True) -> np.ndarray:
+        """Accelerations ddtheta = M^-1 (tau - C dtheta - N - tau_f) (never aba: refused on mimic models)."""
+        theta = self._theta(theta)
+        dtheta, tau = self._vec(dtheta, "dtheta"), self._vec(tau, "tau")
+        return self.fast.forward_dynamics(theta, dtheta, tau, self._friction_arg(dtheta, friction))
+
+    def kinetic_energy(self, theta, dtheta) -> float:
+        """T = 0.5 dtheta^T M dtheta [J]."""
+        theta = self._theta(theta)
+        return self.fast.kinetic_energy(theta, self._vec(dtheta, "dtheta"))
+
+    def potential_energy(self, theta) -> float:
+        """V = m_total g z_com [J], z_com above the base_link origin (centerOfMass of the mimic model).
+
+        Equals pi11 sin t2 - pi12 cos t3 of the closed form up to a constant (N = dV/dtheta).
+        """
+        return self.fast.potential_energy(self._theta(theta))
+
+    def energy(self, theta, dtheta) -> float:
+        """Kinetic plus potential energy [J]."""
+        theta = self._theta(theta)
+        dtheta = self._vec(dtheta, "dtheta")
+        return self.fast.kinetic_energy(theta, dtheta) + self.fast.potential_energy(theta)
+
+    # -- batched -------------------------------------------------------------------------------------------------
+    def inverse_dynamics_batch(self, theta, dtheta, ddtheta, friction=True, num_threads: int = 1) -> np.ndarray:
+        """inverse_dynamics for N states at once, arrays (N, 3) -> (N, 3) (pin.rneaInParallel)."""
+        theta = self._batch(theta, "theta")
+        dtheta, ddtheta = self._batch(dtheta, "dtheta"), self._batch(ddtheta, "ddtheta")
+        if not theta.shape == dtheta.shape == ddtheta.shape:
+            raise ValueError(f"theta, dtheta, ddtheta must have the same shape, got {theta.shape}, "
+                             f"{dtheta.shape}, {ddtheta.shape}")
+        self.check_limits(theta)
+        mode = _friction_mode(friction)
+        n = theta.shape[0]
+        T = self.T
+        Q, V, A = (np.asfortranarray((x @ T.T).T) for x in (theta, dtheta, ddtheta))
+        if n == 0:
+            return np.zeros((0, 3))
+        pool = pin.ModelPool(self.pin_model, max(int(num_threads), 1))
+        tau_q = np.asarray(pin.rneaInParallel(max(int(num_threads), 1), pool, Q, V, A)).T
+        tau = tau_q @ T  # rows: (T^T tau_q)^T
+        if mode:
+            self.friction_model.check_speed(dtheta, smooth=mode == 2)
+            tau = tau + self.friction_model.torque_unchecked(dtheta, smooth=mode == 2)
+        return tau
+
+
+def load(urdf_path: str | Path | None = None, limits: str = "raise", data: DeviceData | str | Path | None = None,
+         velocity_scale: float = DEFAULT_VELOCITY_SCALE) -> PhantomModel:
+    """The Premium 1.5 as a :class:`PhantomModel` in the paper's theta.
+
+    ``urdf_path`` defaults to the generated URDF; ``data`` (a DeviceData or a path) to the packaged data
+    file, which gives g, the limits and Table 2's friction; ``limits`` is the joint-limit policy
+    ('raise', 'warn', 'ignore'); ``velocity_scale`` [rad/s] that of the smooth friction.
+    """
+    path = check_urdf_path(urdf_path)
+    if not isinstance(data, DeviceData):
+        data = load_device_data(data)
+    robot = load_pinocchio(path, mimic=True)
+    full = pin.buildModelFromUrdf(str(path), mimic=False)
+    return PhantomModel(robot, full, path, data, limits=limits, velocity_scale=velocity_scale)
