@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .checks import as_vec3
 from .device_data import DeviceData, DHRowSpec, load_device_data
 from .dh import DHRow, chain_transforms
 
@@ -27,24 +28,15 @@ T_THETA_TO_Q = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 1.0]])
 T_THETA_TO_Q.setflags(write=False)
 
 
-def _as_vec3(x, name: str) -> np.ndarray:
-    x = np.asarray(x, dtype=float)
-    if x.ndim == 0 or x.shape[-1] != 3:
-        raise ValueError(f"{name} must have shape (..., 3), got {x.shape}")
-    if not np.all(np.isfinite(x)):
-        raise ValueError(f"{name} must be finite (no NaN or inf)")
-    return x
-
-
 def theta_to_q(theta) -> np.ndarray:
     """URDF joint coordinates q = (theta1, theta2, theta3 - theta2) of the paper's theta, shape (..., 3)."""
-    theta = _as_vec3(theta, "theta")
+    theta = as_vec3(theta, "theta")
     return theta @ T_THETA_TO_Q.T
 
 
 def q_to_theta(q) -> np.ndarray:
     """The paper's theta = (q1, q2, q2 + q3) of the URDF's q, shape (..., 3)."""
-    q = _as_vec3(q, "q")
+    q = as_vec3(q, "q")
     return np.stack([q[..., 0], q[..., 1], q[..., 1] + q[..., 2]], axis=-1)
 
 

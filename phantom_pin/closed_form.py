@@ -15,6 +15,8 @@ from typing import Callable
 
 import numpy as np
 
+from phantom_description.checks import as_vec3
+
 from phantom_description.device_data import load_device_data
 
 __all__ = [
@@ -49,21 +51,9 @@ PI_NAMES: tuple[str, ...] = tuple(f"pi{k}" for k in range(1, 19))
 # --- input checking ----------------------------------------------------------------------------------------
 
 
-def _vec3(x, name: str) -> np.ndarray:
-    try:
-        x = np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real array of shape (..., 3), got {type(x).__name__}") from None
-    if x.ndim == 0 or x.shape[-1] != 3:
-        raise ValueError(f"{name} must have shape (..., 3), got {x.shape}")
-    if not np.all(np.isfinite(x)):
-        raise ValueError(f"{name} must be finite (no NaN or inf)")
-    return x
-
-
 def _states(**arrays) -> list[np.ndarray]:
     """Check (..., 3) arrays and broadcast them to one leading shape; errors name the argument."""
-    xs = {k: _vec3(v, k) for k, v in arrays.items()}
+    xs = {k: as_vec3(v, k) for k, v in arrays.items()}
     try:
         shape = np.broadcast_shapes(*(x.shape for x in xs.values()))
     except ValueError:

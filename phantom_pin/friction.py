@@ -20,6 +20,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from phantom_description.checks import as_vec3
+
 from phantom_description.device_data import DeviceData, load_device_data
 
 __all__ = [
@@ -85,18 +87,6 @@ def _smooth_dissipative_speed(coulomb: np.ndarray, viscous: np.ndarray, scale: f
     return out
 
 
-def _vec3(x, name: str) -> np.ndarray:
-    try:
-        x = np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real array of shape (..., 3), got {type(x).__name__}") from None
-    if x.ndim == 0 or x.shape[-1] != 3:
-        raise ValueError(f"{name} must have shape (..., 3), got {x.shape}")
-    if not np.all(np.isfinite(x)):
-        raise ValueError(f"{name} must be finite (no NaN or inf)")
-    return x
-
-
 @dataclass(frozen=True)
 class JointFriction:
     """Coulomb + viscous friction on theta1..theta3, eq. (11)-(14).
@@ -149,7 +139,7 @@ class JointFriction:
     # -- checked ---------------------------------------------------------------------------------------------------
     def is_dissipative(self, dtheta, smooth: bool = False) -> np.ndarray:
         """Per joint, whether ``dtheta_i tau_f_i >= 0`` holds at this speed, shape of ``dtheta`` (bool)."""
-        dtheta = _vec3(dtheta, "dtheta")
+        dtheta = as_vec3(dtheta, "dtheta")
         limit = self.smooth_dissipative_speed if smooth else self.dissipative_speed
         return np.abs(dtheta) <= limit
 
@@ -172,13 +162,13 @@ class JointFriction:
         ``smooth=True`` uses tanh(dtheta / velocity_scale) for sgn(dtheta). ``dtheta`` must be finite with
         last axis 3; a speed outside the dissipative range warns with :class:`FrictionWarning`.
         """
-        dtheta = _vec3(dtheta, "dtheta")
+        dtheta = as_vec3(dtheta, "dtheta")
         self.check_speed(dtheta, smooth, stacklevel=2)
         return self.torque_unchecked(dtheta, smooth)
 
     def power(self, dtheta, smooth: bool = False) -> np.ndarray:
         """Power dissipated by friction, dtheta . tau_f [W], shape (...,); >= 0 inside the range."""
-        dtheta = _vec3(dtheta, "dtheta")
+        dtheta = as_vec3(dtheta, "dtheta")
         return np.sum(dtheta * self.torque_unchecked(dtheta, smooth), axis=-1)
 
 

@@ -37,6 +37,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from phantom_description.checks import as_vec3
 from phantom_description.device_data import DeviceData, load_device_data
 from phantom_description.kinematics import T_THETA_TO_Q, q_to_theta, theta_to_q
 from phantom_description.loaders import check_urdf_path, load_pinocchio
@@ -307,27 +308,11 @@ class PhantomModel:
 
     @staticmethod
     def _vec(x, name: str) -> np.ndarray:
-        try:
-            x = np.asarray(x, dtype=float)
-        except (TypeError, ValueError):
-            raise ValueError(f"{name} must be a real vector of shape (3,), got {type(x).__name__}") from None
-        if x.shape != (3,):
-            raise ValueError(f"{name} must have shape (3,), got {x.shape}")
-        if not np.all(np.isfinite(x)):
-            raise ValueError(f"{name} must be finite (no NaN or inf), got {x}")
-        return x
+        return as_vec3(x, name, "single")
 
     @staticmethod
     def _batch(x, name: str) -> np.ndarray:
-        try:
-            x = np.asarray(x, dtype=float)
-        except (TypeError, ValueError):
-            raise ValueError(f"{name} must be a real array of shape (N, 3), got {type(x).__name__}") from None
-        if x.ndim != 2 or x.shape[1] != 3:
-            raise ValueError(f"{name} must have shape (N, 3), got {x.shape}")
-        if not np.all(np.isfinite(x)):
-            raise ValueError(f"{name} must be finite (no NaN or inf)")
-        return x
+        return as_vec3(x, name, "rows")
 
     @property
     def theta_limits(self) -> np.ndarray:

@@ -119,7 +119,11 @@ def test_animation_moves_with_virtual_time(renders):
     t1, t2, empty = renders["t1"][0], renders["t2"][0], renders["empty"][0]
     m1, m2 = (arm_mask(t, empty, renders["colours"]) for t in (t1, t2))
     assert m1.sum() > 0.01 * m1.size and m2.sum() > 0.01 * m2.size
-    assert (m1 ^ m2).sum() > 0.1 * m1.sum(), "the arm should be elsewhere 2 s later"
+    # between 1.5 s and 3.5 s the sweep lowers theta2 by 60 deg: the thin links move across ~1 % of the frame
+    # (the static base and turret dominate the arm's pixels, so compare the frames, not the masks)
+    moved = (np.abs(t1.astype(int) - t2.astype(int)).max(axis=2) > 24)
+    moved[:GUI_ROWS] = False
+    assert moved.mean() > 0.004, f"the arm should be elsewhere 2 s later ({moved.mean():.4f} of the frame changed)"
 
 
 def test_pages_load_nothing_from_the_network(renders):
