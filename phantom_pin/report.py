@@ -73,7 +73,7 @@ def run_report(html: str | Path = "phantom_premium_1_5.html", samples: int = 100
     from phantom_description.generate import check_urdf_files, write_urdf
     from phantom_description.paths import PACKAGE_PATH
 
-    from .viz import export_pose_html
+    from .viz import show_cli
 
     print("PHANToM Premium 1.5: main job")
     t0 = time.perf_counter()
@@ -94,9 +94,7 @@ def run_report(html: str | Path = "phantom_premium_1_5.html", samples: int = 100
         flag = "ok" if err <= TOLERANCE else "FAIL"
         ok &= err <= TOLERANCE
         print(f"    {name:<36s} {err:9.1e}  {flag}")
-    t0 = time.perf_counter()
-    page = export_pose_html(np.zeros(3), html)
-    print(f"  page: {page} ({page.stat().st_size / 1e6:.2f} MB, {time.perf_counter() - t0:.1f} s); "
-          "open it in a browser")
-    print("  result:", "all checks passed" if ok else "SOME CHECKS FAILED")
-    return 0 if ok else 1
+    print("  page (phantom-description show):", end=" ", flush=True)
+    shown = show_cli(str(html), None, None)
+    print("  result:", "all checks passed" if ok and shown == 0 else "SOME CHECKS FAILED")
+    return 0 if ok and shown == 0 else 1
