@@ -14,13 +14,13 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     path = Path(path)
     folder = path.parent
     if path.is_dir():
-        raise IsADirectoryError(21, f"cannot write {path}: it is a directory", str(path))
+        raise IsADirectoryError(f"cannot write {path}: it is a directory")
     if not folder.is_dir():
-        raise FileNotFoundError(2, f"cannot write {path}: folder {folder} does not exist", str(folder))
+        raise FileNotFoundError(f"cannot write {path}: folder {folder} does not exist")
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
     except OSError as e:
-        raise type(e)(e.errno, f"cannot write {path}: {e.strerror or e}", str(path)) from None
+        raise type(e)(f"cannot write {path}: {e.strerror or e}") from None
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)

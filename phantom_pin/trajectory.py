@@ -106,7 +106,7 @@ def check_times(times, n: int | None = None) -> np.ndarray:
     if (steps <= 0).any():
         i = int(np.flatnonzero(steps <= 0)[0]) + 1
         raise TrajectoryError(
-            f"times must be strictly increasing: sample {i} has time {t[i]!r} s after {t[i - 1]!r} s")
+            f"times must be strictly increasing: sample {i} has time {float(t[i])!r} s after {float(t[i - 1])!r} s")
     return t
 
 
