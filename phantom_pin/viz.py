@@ -26,6 +26,7 @@ from .trajectory import check_thetas, check_times, load_trajectory_csv, resample
 __all__ = [
     "ArmScene",
     "camera_three_quarter",
+    "camera_three_quarter_points",
     "set_camera",
     "export_pose_html",
     "export_trajectory_html",
@@ -68,17 +69,27 @@ def camera_three_quarter(lo, hi, fov_deg: float = MESHCAT_FOV_DEG, fill: float =
     least as wide as it is tall shows the whole box).
     """
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    target = 0.5 * (lo + hi)
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    return camera_three_quarter_points(corners, fov_deg, fill, target=0.5 * (lo + hi))
+
+
+def camera_three_quarter_points(points, fov_deg: float = MESHCAT_FOV_DEG, fill: float = 0.85, target=None):
+    """(target, position) of the three-quarter view that keeps every world point in ``fill`` of the view.
+
+    ``target`` defaults to the centre of the points' bounding box.
+    """
+    pts = np.asarray(points, float).reshape(-1, 3)
+    target = 0.5 * (pts.min(axis=0) + pts.max(axis=0)) if target is None else np.asarray(target, float)
     az, el = math.radians(VIEW_AZIMUTH_DEG), math.radians(VIEW_ELEVATION_DEG)
     back = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])  # target -> camera
     right = np.cross([0.0, 0.0, 1.0], back)
     right /= np.linalg.norm(right)
     up = np.cross(back, right)
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]) - target
+    rel = pts - target
     tan_half = fill * math.tan(math.radians(0.5 * fov_deg))
-    # a corner c is in view when |c . up| and |c . right| <= tan_half * (dist - c . back)
-    lateral = np.maximum(np.abs(corners @ up), np.abs(corners @ right))
-    dist = float(np.max(corners @ back + lateral / tan_half))
+    # a point c is in view when |c . up| and |c . right| <= tan_half * (dist - c . back)
+    lateral = np.maximum(np.abs(rel @ up), np.abs(rel @ right))
+    dist = float(np.max(rel @ back + lateral / tan_half))
     return target, target + dist * back
 
 
@@ -144,6 +155,11 @@ class ArmScene:
 
     def bounds(self, qs) -> tuple[np.ndarray, np.ndarray]:
         """World axis-aligned box holding every visual at every URDF configuration in ``qs`` (n, 3)."""
+        pts = self.extent_points(qs)
+        return pts.min(axis=0), pts.max(axis=0)
+
+    def extent_points(self, qs) -> np.ndarray:
+        """World corners of every visual's bounding box at every URDF configuration in ``qs`` (n, 3)."""
         pin = self._pin
         corners = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
         pts = []
@@ -157,13 +173,11 @@ class ArmScene:
                 box = a + corners * (b - a)
                 M = self.viz.visual_data.oMg[i]
                 pts.append(box @ M.rotation.T + M.translation)
-        pts = np.concatenate(pts)
-        return pts.min(axis=0), pts.max(axis=0)
+        return np.concatenate(pts)
 
     def frame_camera(self, thetas) -> None:
         """Three-quarter camera preset framing the whole arm at every pose in ``thetas`` (3,) or (n, 3)."""
-        lo, hi = self.bounds(self.q_of(np.atleast_2d(thetas)))
-        set_camera(self.vis, *camera_three_quarter(lo, hi))
+        set_camera(self.vis, *camera_three_quarter_points(self.extent_points(self.q_of(np.atleast_2d(thetas)))))
 
     # -- animation -----------------------------------------------------------------------------------------------
     def animate(self, times, thetas, fps: float = 30, loop: bool = True) -> np.ndarray:

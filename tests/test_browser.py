@@ -53,8 +53,7 @@ def renders(chromium, urdf, tmp_path_factory):
     from phantom_pin.html_export import RecordingWindow
 
     empty = meshcat.Visualizer(window=RecordingWindow())
-    lo, hi = scene.bounds(scene.q_of(np.atleast_2d(POSE_A)))
-    viz.set_camera(empty, *viz.camera_three_quarter(lo, hi))
+    viz.set_camera(empty, *viz.camera_three_quarter_points(scene.extent_points(scene.q_of(np.atleast_2d(POSE_A)))))
     (d / "empty.html").write_text(empty.static_html(), encoding="utf-8")
     viz.export_pose_html(POSE_A, d / "a.html", urdf_path=urdf)
     viz.export_pose_html(POSE_B, d / "b.html", urdf_path=urdf)

@@ -109,12 +109,16 @@ def test_camera_frames_the_arm(scene, urdf, tmp_path):
     eye = target + np.array([x, -z, y])
     off = eye - target
     assert off[0] > 0 and off[1] > 0 and off[2] > 0, "three-quarter view from the front-left, above"
-    lo, hi = scene.bounds(theta_to_q(POSE)[None])
     look = -off / np.linalg.norm(off)
-    half = math.radians(viz.MESHCAT_FOV_DEG / 2)
-    for corner in np.array([[a, b, c] for a in (lo[0], hi[0]) for b in (lo[1], hi[1]) for c in (lo[2], hi[2])]):
+    right = np.cross(look, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, look)
+    tan_half = math.tan(math.radians(viz.MESHCAT_FOV_DEG / 2))  # vertical; a window as wide as tall or wider
+    for corner in scene.extent_points(theta_to_q(POSE)[None]):  # every visual's box corners
         d = corner - eye
-        assert math.acos(np.dot(d, look) / np.linalg.norm(d)) < half, "arm corner outside the view"
+        depth = np.dot(d, look)
+        assert depth > 0 and abs(np.dot(d, up)) < tan_half * depth and abs(np.dot(d, right)) < tan_half * depth, \
+            "arm corner outside the view"
 
 
 def test_export_is_deterministic_and_restores_uuid(urdf, tmp_path):
