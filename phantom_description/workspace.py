@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .limits import within_limits
+
 __all__ = ["tool_points", "workspace_extents", "sample_theta"]
 
 
@@ -45,6 +47,5 @@ def sample_theta(theta_limits, parallelogram_limits, n: int, rng: np.random.Gene
     out = np.empty((0, 3))
     while len(out) < n:
         th = rng.uniform(lim[:, 0], lim[:, 1], size=(2 * n, 3))
-        d = th[:, 1] - th[:, 2]
-        out = np.vstack([out, th[(d >= par[0]) & (d <= par[1])]])
+        out = np.vstack([out, th[within_limits(th, lim, par, tol=0.0)]])
     return out[:n]

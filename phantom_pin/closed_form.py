@@ -16,8 +16,8 @@ from typing import Callable
 import numpy as np
 
 from phantom_description.checks import as_vec3
-
 from phantom_description.device_data import load_device_data
+from phantom_description.limits import within_limits
 
 __all__ = [
     "L1",
@@ -402,8 +402,7 @@ def inverse_kinematics(p, l1=None, l2=None, *, lengths=None, theta_limits=None, 
             t2 = _wrap(np.arctan2(h, r) - np.arctan2(l2 * np.sin(g), l1 + l2 * np.cos(g)))
             t3 = t2 + g + 0.5 * np.pi
             cand = np.stack([t1, t2, t3], axis=-1)
-            ok = np.all((cand >= lim[:, 0] - tol) & (cand <= lim[:, 1] + tol), axis=-1)
-            ok &= (t2 - t3 >= plim[0] - tol) & (t2 - t3 <= plim[1] + tol)
+            ok = within_limits(cand, lim, plim, tol)
             take = ok & ~found
             theta[take] = cand[take]
             found |= ok

@@ -40,6 +40,7 @@ import pinocchio as pin
 from phantom_description.checks import as_vec3
 from phantom_description.device_data import DeviceData, load_device_data
 from phantom_description.kinematics import T_THETA_TO_Q, q_to_theta, theta_to_q
+from phantom_description.limits import LIMIT_TOL, limit_violation, within_limits
 from phantom_description.loaders import check_urdf_path, load_pinocchio
 
 from .friction import DEFAULT_VELOCITY_SCALE, JointFriction, load_friction
@@ -57,7 +58,6 @@ __all__ = [
 
 LIMIT_POLICIES = ("raise", "warn", "ignore")
 #: Tolerance [rad] of the joint-limit checks: limits are inclusive to this (round trips through q).
-LIMIT_TOL = 1e-9
 TOOL_FRAME = "tool_frame"
 SPATIAL_FRAME = "spatial_frame"
 
@@ -344,25 +344,16 @@ class PhantomModel:
 
     def within_limits(self, theta) -> np.ndarray:
         """Whether theta (..., 3) is inside the theta limits and the parallelogram limit (to LIMIT_TOL)."""
-        theta = np.asarray(theta, dtype=float)
-        lim, plim = self.theta_limits, self.parallelogram_limits
-        ok = np.all((theta >= lim[:, 0] - LIMIT_TOL) & (theta <= lim[:, 1] + LIMIT_TOL), axis=-1)
-        d = theta[..., 1] - theta[..., 2]
-        return ok & (d >= plim[0] - LIMIT_TOL) & (d <= plim[1] + LIMIT_TOL)
+        return within_limits(theta, self.theta_limits, self.parallelogram_limits)
 
     def check_limits(self, theta, stacklevel: int = 2) -> None:
         """Apply the ``limits`` policy to theta (..., 3)."""
         if self._limits == "ignore":
             return
-        ok = self.within_limits(theta)
-        if np.all(ok):
+        msg = limit_violation(theta, self.theta_limits, self.parallelogram_limits)
+        if msg is None:
             return
-        theta = np.asarray(theta, dtype=float)
-        first = theta.reshape(-1, 3)[int(np.flatnonzero(~np.ravel(ok))[0])]
-        msg = (f"theta outside the joint limits ({int(np.size(ok) - np.count_nonzero(ok))} state(s)); first: "
-               f"theta = {first.tolist()} rad, theta2 - theta3 = {first[1] - first[2]:.6g} rad; limits theta "
-               f"{self.theta_limits.round(6).tolist()} rad, theta2 - theta3 {self.parallelogram_limits.round(6).tolist()} "
-               f"rad (policy limits={self._limits!r}; radians expected, not degrees)")
+        msg += f" (policy limits={self._limits!r})"
         if self._limits == "raise":
             raise JointLimitError(msg)
         warnings.warn(msg, JointLimitWarning, stacklevel=stacklevel + 1)

@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from phantom_description.limits import limit_violation
+
 __all__ = [
     "CSV_COLUMNS",
     "TrajectoryError",
@@ -36,7 +38,6 @@ __all__ = [
 
 CSV_COLUMNS = ("time", "theta1", "theta2", "theta3")
 #: Slack on the limits [rad], so values written to CSV with a few digits still pass at the bounds.
-LIMIT_TOL = 1e-9
 
 
 class TrajectoryError(ValueError):
@@ -66,23 +67,9 @@ def check_thetas(thetas, data=None, what: str = "theta") -> np.ndarray:
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise TrajectoryError(f"{what}{_at(arr, i)} is not finite (NaN or inf): {rows[i].tolist()}")
-    lim, par = _limits(data)
-    for j in range(3):
-        out = (rows[:, j] < lim[j, 0] - LIMIT_TOL) | (rows[:, j] > lim[j, 1] + LIMIT_TOL)
-        if out.any():
-            i = int(np.flatnonzero(out)[0])
-            raise TrajectoryError(
-                f"{what}{_at(arr, i)}: theta{j + 1} = {rows[i, j]:.6g} rad ({math.degrees(rows[i, j]):.2f} deg) "
-                f"is outside the joint limits [{lim[j, 0]:.6g}, {lim[j, 1]:.6g}] rad "
-                f"([{math.degrees(lim[j, 0]):.1f}, {math.degrees(lim[j, 1]):.1f}] deg)")
-    d = rows[:, 1] - rows[:, 2]
-    out = (d < par[0] - LIMIT_TOL) | (d > par[1] + LIMIT_TOL)
-    if out.any():
-        i = int(np.flatnonzero(out)[0])
-        raise TrajectoryError(
-            f"{what}{_at(arr, i)}: theta2 - theta3 = {d[i]:.6g} rad ({math.degrees(d[i]):.2f} deg) is outside "
-            f"the parallelogram limits [{par[0]:.6g}, {par[1]:.6g}] rad "
-            f"([{math.degrees(par[0]):.1f}, {math.degrees(par[1]):.1f}] deg)")
+    msg = limit_violation(arr, *_limits(data))
+    if msg is not None:
+        raise TrajectoryError(msg.replace("theta", what, 1))
     return arr
 
 

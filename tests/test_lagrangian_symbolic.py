@@ -74,7 +74,7 @@ def lagrangian():
     start = time.perf_counter()
     Ry = _ry(t1)
     R2, R3 = Ry * _rx(-t2), Ry * _rx(-t3)  # attitudes of the theta2 links (b, cd) and theta3 links (a, ef)
-    ex, ey, ez = sp.eye(3)[:, 0], sp.eye(3)[:, 1], sp.eye(3)[:, 2]
+    ey, ez = sp.eye(3)[:, 1], sp.eye(3)[:, 2]
     # sanity of the geometry: u2 and u3 in the turret plane
     assert sp.simplify((R2 * ez).subs(t1, 0) - sp.Matrix([0, sp.sin(t2), sp.cos(t2)])) == sp.zeros(3, 1)
     assert sp.simplify((R3 * -ey).subs(t1, 0) - sp.Matrix([0, -sp.cos(t3), sp.sin(t3)])) == sp.zeros(3, 1)

@@ -326,7 +326,7 @@ def test_bad_options_raise(model):
 
 def test_limit_policy(data):
     m = load()
-    lim, par = data.theta_limits, data.parallelogram_limits
+    lim = data.theta_limits
     inside = np.array([0.0, 0.1, 0.05])
     outside_box = np.array([lim[0, 1] + 1e-6, 0.1, 0.05])
     degrees = np.array([10.0, 20.0, 5.0])  # a user passing degrees

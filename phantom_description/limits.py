@@ -1,0 +1,54 @@
+"""The joint limits of the paper's angles: per joint on theta, and the parallelogram's on theta2 - theta3.
+
+One implementation for every user (the Pinocchio model's policy, trajectory checks, inverse kinematics,
+sampling): :func:`within_limits` tells, :func:`limit_violation` says what is wrong with the first bad state.
+Limits come from the data file (docs/limits.md); they are inclusive to a tolerance (round trips through q).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["LIMIT_TOL", "within_limits", "limit_violation"]
+
+#: Tolerance [rad] of the limit checks: limits are inclusive to this.
+LIMIT_TOL = 1e-9
+
+
+def within_limits(theta, theta_limits, parallelogram_limits, tol: float = LIMIT_TOL) -> np.ndarray:
+    """Whether each theta (..., 3) [rad] is inside ``theta_limits`` (3, 2) and ``parallelogram_limits`` (2,)."""
+    theta = np.asarray(theta, dtype=float)
+    lim = np.asarray(theta_limits, dtype=float)
+    par = np.asarray(parallelogram_limits, dtype=float)
+    ok = np.all((theta >= lim[:, 0] - tol) & (theta <= lim[:, 1] + tol), axis=-1)
+    d = theta[..., 1] - theta[..., 2]
+    return ok & (d >= par[0] - tol) & (d <= par[1] + tol)
+
+
+def limit_violation(theta, theta_limits, parallelogram_limits, tol: float = LIMIT_TOL) -> str | None:
+    """None if every theta (..., 3) is inside the limits; else a message naming the first bad state's limit.
+
+    The message gives the sample index (for more than one state), the angle in rad and deg and the limits.
+    """
+    theta = np.asarray(theta, dtype=float)
+    ok = within_limits(theta, theta_limits, parallelogram_limits, tol)
+    if np.all(ok):
+        return None
+    rows = theta.reshape(-1, 3)
+    i = int(np.flatnonzero(~np.ravel(ok))[0])
+    at = f" sample {i}" if theta.ndim > 1 else ""
+    lim = np.asarray(theta_limits, dtype=float)
+    par = np.asarray(parallelogram_limits, dtype=float)
+    count = f" ({rows.shape[0] - int(np.count_nonzero(ok))} of {rows.shape[0]} states)" if theta.ndim > 1 else ""
+    for j in range(3):
+        v = rows[i, j]
+        if not lim[j, 0] - tol <= v <= lim[j, 1] + tol:
+            return (f"theta{at}: theta{j + 1} = {v:.6g} rad ({math.degrees(v):.2f} deg) is outside the joint limits "
+                    f"[{lim[j, 0]:.6g}, {lim[j, 1]:.6g}] rad ([{math.degrees(lim[j, 0]):.1f}, "
+                    f"{math.degrees(lim[j, 1]):.1f}] deg){count}; angles are in radians")
+    d = rows[i, 1] - rows[i, 2]
+    return (f"theta{at}: theta2 - theta3 = {d:.6g} rad ({math.degrees(d):.2f} deg) is outside the parallelogram "
+            f"limits [{par[0]:.6g}, {par[1]:.6g}] rad ([{math.degrees(par[0]):.1f}, {math.degrees(par[1]):.1f}] deg)"
+            f"{count}")
