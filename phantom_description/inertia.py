@@ -329,16 +329,18 @@ def solve_free_values(data: DeviceData, length_set: str = "default") -> dict[str
 
 def stored_free_values(data: DeviceData) -> dict[str, float]:
     """The free values stored in the data file's [inertia_solution] (SI), validated."""
-    table = data.table("inertia_solution")
     out = {}
     for k in FREE_NAMES:
-        if k not in table:
-            raise DeviceDataError(f"device data: missing key 'inertia_solution.{k}'")
-        v = table[k]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise DeviceDataError(f"device data: 'inertia_solution.{k}' must be a finite number, got {v!r}")
-        out[k] = float(v)
+        v = float(data.quantity(f"inertia_solution.{k}"))
+        unit = _get_unit(data, f"inertia_solution.{k}")
+        if unit != _free_unit(k):
+            raise DeviceDataError(f"device data: 'inertia_solution.{k}.unit' must be '{_free_unit(k)}', got {unit!r}")
+        out[k] = v
     return out
+
+
+def _get_unit(data: DeviceData, key: str) -> str:
+    return data.table(key)["unit"]
 
 
 def table2_bodies(data: DeviceData, length_set: str = "default") -> dict[str, Body]:
@@ -380,17 +382,21 @@ def check_table2_realisable_per_parameter(pi12) -> list[str]:
 SOLUTION_MARKER = "# --- [inertia_solution]: written by `python -m phantom_description.inertia --write`"
 
 
+def _free_unit(name: str) -> str:
+    return "kg" if name.startswith("m_") else "m" if name.startswith("s_") else "kg m^2"
+
+
 def solution_toml(free: dict[str, float]) -> str:
     """The [inertia_solution] block of the data file for the given free values."""
     lines = [
         SOLUTION_MARKER,
         "# The 13 free values of the segment bodies left open by Table 2's eight base combinations, chosen once",
         "# closest to the consistent prior (phantom_description.inertia.solve_free_values). The URDF's bodies",
-        "# follow from them and Table 2 in closed form (docs/inertias.md). SI: kg, m, kg m^2.",
+        "# follow from them and Table 2 in closed form (docs/inertias.md). m_*: masses, s_a: COM offset of the",
+        "# forearm along it, S*: second moments about the COM (x lateral, y up, z forward at theta = 0).",
         "[inertia_solution]",
-        'source = "estimate"',
     ]
-    lines += [f"{k} = {free[k]!r}" for k in FREE_NAMES]
+    lines += [f'{k} = {{ value = {free[k]!r}, unit = "{_free_unit(k)}", source = "estimate" }}' for k in FREE_NAMES]
     return "\n".join(lines) + "\n"
 
 
