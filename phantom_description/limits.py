@@ -11,10 +11,31 @@ import math
 
 import numpy as np
 
-__all__ = ["LIMIT_TOL", "within_limits", "limit_violation"]
+__all__ = ["LIMIT_TOL", "as_theta_limits", "as_parallelogram_limits", "within_limits", "limit_violation"]
 
 #: Tolerance [rad] of the limit checks: limits are inclusive to this.
 LIMIT_TOL = 1e-9
+
+
+def _as_ranges(lim, name: str, shape: tuple[int, ...], what: str) -> np.ndarray:
+    try:
+        a = np.array(lim, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be {what} [rad], got {lim!r}") from None
+    if a.shape != shape or not np.all(np.isfinite(a)) or not np.all(a[..., 0] < a[..., 1]):
+        raise ValueError(f"{name} must be {what} [rad], got {a.tolist() if a.size < 10 else a.shape}")
+    a.setflags(write=False)
+    return a
+
+
+def as_theta_limits(lim) -> np.ndarray:
+    """``lim`` checked as the (3, 2) finite, increasing [lower, upper] rows of theta1..theta3 [rad] (read-only)."""
+    return _as_ranges(lim, "theta_limits", (3, 2), "a finite (3, 2) array of increasing [lower, upper] rows")
+
+
+def as_parallelogram_limits(lim) -> np.ndarray:
+    """``lim`` checked as the finite, increasing [lower, upper] pair of theta2 - theta3 [rad] (read-only)."""
+    return _as_ranges(lim, "parallelogram_limits", (2,), "a finite, increasing [lower, upper] pair")
 
 
 def within_limits(theta, theta_limits, parallelogram_limits, tol: float = LIMIT_TOL) -> np.ndarray:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .limits import within_limits
+from .limits import as_parallelogram_limits, as_theta_limits, within_limits
 
 __all__ = ["tool_points", "workspace_extents", "sample_theta"]
 
@@ -18,10 +18,7 @@ def tool_points(theta_limits, parallelogram_limits, l1: float, l2: float, n: int
 
     Eq. (4): p = (sin t1 r, l2 + l1 sin t2 - l2 cos t3, -l1 + cos t1 r), r = l1 cos t2 + l2 sin t3.
     """
-    lim = np.asarray(theta_limits, dtype=float)
-    par = np.asarray(parallelogram_limits, dtype=float)
-    if lim.shape != (3, 2) or par.shape != (2,) or not np.all(lim[:, 0] < lim[:, 1]):
-        raise ValueError("theta_limits must be (3, 2) increasing [lower, upper] rows; parallelogram_limits (2,)")
+    lim, par = as_theta_limits(theta_limits), as_parallelogram_limits(parallelogram_limits)
     g = [np.linspace(lo, hi, n) for lo, hi in lim]
     t1, t2, t3 = (a.ravel() for a in np.meshgrid(*g, indexing="ij"))
     ok = (t2 - t3 >= par[0]) & (t2 - t3 <= par[1])
@@ -40,8 +37,7 @@ def workspace_extents(theta_limits, parallelogram_limits, l1: float, l2: float, 
 
 def sample_theta(theta_limits, parallelogram_limits, n: int, rng: np.random.Generator) -> np.ndarray:
     """n configurations theta [rad], uniform inside the joint and parallelogram limits (rejection sampling)."""
-    lim = np.asarray(theta_limits, dtype=float)
-    par = np.asarray(parallelogram_limits, dtype=float)
+    lim, par = as_theta_limits(theta_limits), as_parallelogram_limits(parallelogram_limits)
     if n < 0:
         raise ValueError(f"n must be non-negative, got {n}")
     out = np.empty((0, 3))

@@ -17,7 +17,7 @@ import numpy as np
 
 from phantom_description.checks import as_vec3
 from phantom_description.device_data import load_device_data
-from phantom_description.limits import within_limits
+from phantom_description.limits import as_parallelogram_limits, as_theta_limits, within_limits
 
 __all__ = [
     "L1",
@@ -372,12 +372,8 @@ def inverse_kinematics(p, l1=None, l2=None, *, lengths=None, theta_limits=None, 
     """
     (p,) = _states(p=p)
     l1, l2 = _l12(l1, l2, lengths)
-    lim = _DATA.theta_limits if theta_limits is None else np.asarray(theta_limits, dtype=float)
-    plim = _DATA.parallelogram_limits if parallelogram_limits is None else np.asarray(parallelogram_limits, dtype=float)
-    if lim.shape != (3, 2) or not np.all(np.isfinite(lim)):
-        raise ValueError(f"theta_limits must be a finite (3, 2) array [rad], got shape {lim.shape}")
-    if plim.shape != (2,) or not np.all(np.isfinite(plim)):
-        raise ValueError(f"parallelogram_limits must be a finite (2,) array [rad], got shape {plim.shape}")
+    lim = as_theta_limits(_DATA.theta_limits if theta_limits is None else theta_limits)
+    plim = as_parallelogram_limits(_DATA.parallelogram_limits if parallelogram_limits is None else parallelogram_limits)
     x, y, z = p[..., 0], p[..., 1], p[..., 2] + l1
     h = y - l2
     rxy = np.hypot(x, z)

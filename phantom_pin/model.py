@@ -40,7 +40,9 @@ import pinocchio as pin
 from phantom_description.checks import as_vec3
 from phantom_description.device_data import DeviceData, load_device_data
 from phantom_description.kinematics import T_THETA_TO_Q, q_to_theta, theta_to_q
-from phantom_description.limits import LIMIT_TOL, limit_violation, within_limits
+from phantom_description.limits import (
+    LIMIT_TOL, as_parallelogram_limits, as_theta_limits, limit_violation, within_limits,
+)
 from phantom_description.loaders import check_urdf_path, load_pinocchio
 
 from .friction import DEFAULT_VELOCITY_SCALE, JointFriction, load_friction
@@ -321,10 +323,7 @@ class PhantomModel:
 
     @theta_limits.setter
     def theta_limits(self, lim) -> None:
-        lim = np.array(lim, dtype=float)
-        if lim.shape != (3, 2) or not np.all(lim[:, 0] < lim[:, 1]):
-            raise ValueError(f"theta_limits must be a (3, 2) array of increasing [lower, upper] pairs, got {lim!r}")
-        lim.setflags(write=False)
+        lim = as_theta_limits(lim)
         self._theta_limits = lim
         self._lim_list = (lim + [-LIMIT_TOL, LIMIT_TOL]).tolist()
 
@@ -335,10 +334,7 @@ class PhantomModel:
 
     @parallelogram_limits.setter
     def parallelogram_limits(self, lim) -> None:
-        lim = np.array(lim, dtype=float)
-        if lim.shape != (2,) or not lim[0] < lim[1]:
-            raise ValueError(f"parallelogram_limits must be an increasing [lower, upper] pair, got {lim!r}")
-        lim.setflags(write=False)
+        lim = as_parallelogram_limits(lim)
         self._parallelogram_limits = lim
         self._plim_list = (lim + [-LIMIT_TOL, LIMIT_TOL]).tolist()
 

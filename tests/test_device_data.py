@@ -101,3 +101,25 @@ def test_estimated_limits_reproduce_the_vendor_workspace(data):
     L = data.lengths()
     ext = workspace_extents(data.theta_limits, data.parallelogram_limits, L["l1"], L["l2"], n=41)
     assert np.abs(ext - data.vendor_workspace).max() < 0.006
+
+
+@pytest.mark.parametrize("lim,par,message", [
+    (np.zeros((2, 2)), [-1.0, 1.0], "theta_limits must be a finite (3, 2) array"),
+    ([[1.0, -1.0], [-1.0, 1.0], [-1.0, 1.0]], [-1.0, 1.0], "theta_limits must be"),
+    ([[np.nan, 1.0], [-1.0, 1.0], [-1.0, 1.0]], [-1.0, 1.0], "theta_limits must be"),
+    ([[-1.0, 1.0]] * 3, [1.0, -1.0], "parallelogram_limits must be a finite, increasing"),
+    ([[-1.0, 1.0]] * 3, "wide", "parallelogram_limits must be"),
+])
+def test_limit_arrays_are_checked_once_for_every_user(lim, par, message):
+    """Sampling, the workspace, inverse kinematics and the model share one validator of limit arrays."""
+    from phantom_description.limits import as_parallelogram_limits, as_theta_limits
+    from phantom_description.workspace import sample_theta, tool_points
+    from phantom_pin.closed_form import inverse_kinematics
+
+    calls = [lambda: (as_theta_limits(lim), as_parallelogram_limits(par)),
+             lambda: sample_theta(lim, par, 3, np.random.default_rng(0)),
+             lambda: tool_points(lim, par, 0.215, 0.17),
+             lambda: inverse_kinematics([0.0, 0.0, 0.0], theta_limits=lim, parallelogram_limits=par)]
+    for call in calls:
+        with pytest.raises(ValueError, match=re.escape(message)):
+            call()
