@@ -25,7 +25,8 @@ import numpy as np
 from .errors import ArgumentError, ArgumentTypeError
 
 __all__ = ["MAX_BATCH_STATES", "as_vec3", "as_bool", "as_positive_int", "as_nonnegative_float", "as_positive_float", "as_real",
-           "as_per_joint", "as_unit_vector", "BOUNDS", "MAX_ANGLE", "MAX_SPEED", "MAX_ACCELERATION", "MAX_TORQUE"]
+           "as_per_joint", "as_unit_vector", "BOUNDS", "MAX_ANGLE", "MAX_SPEED", "MAX_ACCELERATION", "MAX_TORQUE",
+           "MAX_CURRENT", "MAX_POSITION"]
 
 #: Largest accepted |angle| [rad] (limits policy 'ignore' included): beyond it, sin and cos lose all digits.
 MAX_ANGLE = 1e3
@@ -35,6 +36,10 @@ MAX_SPEED = 1e4
 MAX_ACCELERATION = 1e7
 #: Largest accepted |joint torque| [N m].
 MAX_TORQUE = 1e4
+#: Largest accepted |motor current| [A] (the motors' peak is a few A; 1e3 is a wrong unit, e.g. mA).
+MAX_CURRENT = 1e3
+#: Largest accepted |coordinate| of a point [m] (the arm reaches 0.4 m).
+MAX_POSITION = 1e3
 #: Most states of one batch call (arrays (..., 3) of the closed form, the kernels, the model's *_batch methods,
 #: inverse kinematics, the capability): checked before anything is allocated. 1e7 states of the regressor are
 #: 4.3 GB; split larger batches.
@@ -44,6 +49,7 @@ BOUNDS: dict[str, tuple[float, str]] = {
     "theta": (MAX_ANGLE, "rad"), "theta0": (MAX_ANGLE, "rad"), "q": (MAX_ANGLE, "rad"),
     "dtheta": (MAX_SPEED, "rad/s"), "dtheta0": (MAX_SPEED, "rad/s"),
     "ddtheta": (MAX_ACCELERATION, "rad/s^2"), "tau": (MAX_TORQUE, "N m"), "gimbal": (MAX_ANGLE, "rad"),
+    "current": (MAX_CURRENT, "A"), "p": (MAX_POSITION, "m"),
 }
 
 

@@ -105,7 +105,9 @@ def limiting_joint(theta, peak: bool = False, *, offset=None) -> np.ndarray:
 
 
 def directional_force_limit(theta, direction, peak: bool = False, *, offset=None) -> np.ndarray:
-    """Largest force [N] the tool can exert along the unit ``direction`` u (..., 3) in {s} at theta (..., 3).
+    """Largest force [N] the tool can exert along ``direction`` u (..., 3) in {s} at theta (..., 3).
+
+    ``direction`` is any non-zero vector (normalised here, without overflow for huge entries).
 
     The largest s >= 0 with -b_i <= s a_i . u + c_i <= b_i for every joint: min over joints with
     k_i = a_i . u != 0 of (b_i - c_i) / k_i (k_i > 0) or (b_i + c_i) / -k_i (k_i < 0). Here ``offset`` c is
@@ -115,10 +117,12 @@ def directional_force_limit(theta, direction, peak: bool = False, *, offset=None
     b = _limits(peak)
     theta = as_vec3(theta, "theta")
     u = as_vec3(direction, "direction")
-    norm = np.linalg.norm(u, axis=-1, keepdims=True)
-    if np.any(norm == 0.0):
-        raise ValueError("direction must be non-zero")
-    u = u / norm
+    scale = np.max(np.abs(u), axis=-1, keepdims=True)  # the largest entry first: the norm of u / scale is in [1, 3]
+    if np.any(scale == 0.0):
+        k = int(np.flatnonzero(scale.ravel() == 0.0)[0])
+        raise ValueError(f"direction must be non-zero, got (0, 0, 0) at flat index {k}")
+    u = u / scale
+    u = u / np.linalg.norm(u, axis=-1, keepdims=True)
     c = np.zeros(3) if offset is None else as_vec3(offset, "offset")
     k = np.einsum("...ji,...j->...i", _jacobian_p(theta), u)  # a_i . u = (J_p^T u)_i
     with np.errstate(divide="ignore", invalid="ignore"):

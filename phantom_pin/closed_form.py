@@ -379,7 +379,9 @@ def inverse_kinematics(p, l1=None, l2=None, *, lengths=None, theta_limits=None, 
     x, y, z = p[..., 0], p[..., 1], p[..., 2] + l1
     h = y - l2
     rxy = np.hypot(x, z)
-    d2 = rxy**2 + h**2
+    dist = np.hypot(rxy, h)  # |p - O| without overflow (a point at 1e300 m is unreachable, not a RuntimeWarning)
+    with np.errstate(over="ignore"):
+        d2 = dist**2
     cg = (d2 - l1**2 - l2**2) / (2.0 * l1 * l2)
     outside = np.abs(cg) > 1.0 + 1e-12
     if np.any(outside):
@@ -387,7 +389,7 @@ def inverse_kinematics(p, l1=None, l2=None, *, lengths=None, theta_limits=None, 
         raise ValueError(
             f"p: {int(outside.sum())} of {outside.size} point(s) unreachable: outside the annulus "
             f"{abs(l1 - l2):.6g} m <= |p - O| <= {l1 + l2:.6g} m about the shoulder O = (0, l2, -l1); first at "
-            f"index {tuple(int(i) for i in idx)}: p = {p[idx].tolist()}, |p - O| = {np.sqrt(d2[idx]):.6g} m")
+            f"index {tuple(int(i) for i in idx)}: p = {p[idx].tolist()}, |p - O| = {dist[idx]:.6g} m")
     gamma_abs = np.arccos(np.clip(cg, -1.0, 1.0))
     t1a = np.arctan2(x, z)
     found = np.zeros(x.shape, dtype=bool)

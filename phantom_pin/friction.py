@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from phantom_description.base_parameters import friction_parameters
-from phantom_description.checks import as_nonnegative_float, as_per_joint, as_vec3
+from phantom_description.checks import MAX_SPEED, as_nonnegative_float, as_per_joint, as_positive_int, as_vec3
 from phantom_description.device_data import DeviceData, load_device_data
 from phantom_description.errors import ArgumentError, ArgumentTypeError
 
@@ -249,6 +249,11 @@ def load_friction(data: DeviceData | None = None, velocity_scale: float = DEFAUL
     return JointFriction(coulomb=coulomb, viscous=viscous, velocity_scale=velocity_scale)
 
 
+#: Most projected Gauss-Seidel sweeps per step a :class:`Stiction` takes (its default 30 converges the 3 x 3
+#: problem to rounding: tests/test_plant.py).
+STICTION_MAX_ITERATIONS = 10_000
+
+
 @dataclass(frozen=True)
 class Stiction:
     """Stick-slip friction on theta1..3: ``coulomb`` (sliding) and ``static`` (breakaway) [N m], ``viscous``
@@ -266,7 +271,9 @@ class Stiction:
         if np.any(c < 0.0) or np.any(s < c):
             raise ArgumentError(f"need 0 <= coulomb <= static per joint [N m], got coulomb {c.tolist()}, "
                                 f"static {s.tolist()}")
-        as_nonnegative_float(self.stick_speed, "stick_speed", unit="rad/s")
+        as_nonnegative_float(self.stick_speed, "stick_speed", maximum=MAX_SPEED, unit="rad/s")
+        as_positive_int(self.iterations, "iterations", maximum=STICTION_MAX_ITERATIONS,
+                        what=" (projected Gauss-Seidel sweeps per step)")
         object.__setattr__(self, "coulomb", c)
         object.__setattr__(self, "static", s)
         object.__setattr__(self, "viscous", v)

@@ -7,8 +7,10 @@ torques with noise of 0.5 % of the continuous torque. The fit uses the closed-fo
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -28,6 +30,7 @@ from phantom_pin.identification import (
 )
 from phantom_pin.identification.files import identified_data, load_identification_csv, load_params, write_params
 
+ROOT = Path(__file__).resolve().parents[1]
 RATE = 1000.0
 DELAY = 0.5 / RATE  # zero-order hold: tau_k acts over [t_k, t_k + h)
 
@@ -66,6 +69,19 @@ def test_excitation_respects_every_limit(run, data):
     s = np.linalg.svd(W / np.linalg.norm(W, axis=0), compute_uv=False)
     assert design.condition_number == pytest.approx(s[0] / s[-1], rel=1e-9)
     assert design.condition_number < 10.0
+
+
+def test_the_documented_condition_numbers_are_the_designs(run):
+    """README and docs/identification.md quote the condition number this call reaches: 3.47, or 2.82 with one BLAS
+    thread (SLSQP's path follows the rounding of the linear algebra); the README gives the range of the two."""
+    reached = run[0].condition_number
+    docs = (ROOT / "docs" / "identification.md").read_text()
+    quoted = [float(re.search(r"Reached: condition number (\d\.\d\d)", docs).group(1)),
+              float(re.search(r"the same call reaches (\d\.\d\d)", docs).group(1))]
+    assert min(abs(reached - q) for q in quoted) < 0.005, (reached, quoted)  # one of the two, to the quoted digits
+    lo, hi = map(float, re.search(r"design_excitation\(period=4\.0, harmonics=8, starts=1\).*condition number "
+                                  r"(\d\.\d)-(\d\.\d)", (ROOT / "README.md").read_text()).groups())
+    assert lo - 0.05 <= min(quoted) and max(quoted) <= hi + 0.05, (lo, hi, quoted)  # the range rounds both
 
 
 def test_recovers_the_perturbed_device(run):

@@ -140,3 +140,67 @@ def test_load_pinocchio_mimic_must_be_a_bool():
 
     with pytest.raises(TypeError, match=r"mimic must be True or False, got str 'no'"):
         pd.load_pinocchio(mimic="no")
+
+
+# --- magnitudes that used to overflow into inf or warning spam before the error -------------------------------------
+
+
+def test_a_huge_direction_is_normalised_without_overflow():
+    """directional_force_limit normalises any non-zero direction: 1e300 or 1e-300 along x is x (no overflow, no
+    underflow to a zero norm); a zero direction names its index."""
+    import warnings
+
+    from phantom_pin.capability import directional_force_limit
+
+    theta = [0.0, 0.3, 0.15]
+    ref = directional_force_limit(theta, [1.0, 0.0, 0.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a RuntimeWarning fails the test
+        for scale in (1e300, 1e-300, 2.0):
+            assert directional_force_limit(theta, [scale, 0.0, 0.0]) == ref
+        with pytest.raises(ValueError, match=r"direction must be non-zero.*flat index 1"):
+            directional_force_limit(theta, [[1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: __import__("phantom_pin").closed_form.inverse_kinematics([1e300, 0.0, 0.0]), r"\|p\| = 1e\+300 m.*1000 m"),
+    (lambda: __import__("phantom_pin").device.current_to_torque([1e300, 0.0, 0.0]), r"\|current\| = 1e\+300 A.*1000 A"),
+    (lambda: __import__("phantom_pin").device.current_to_torque([2.0e3, 0.0, 0.0]), r"2000 A.*wrong unit"),
+], ids=["ik_point", "current_huge", "current_in_mA"])
+def test_points_and_currents_are_bounded_before_any_arithmetic(call, match):
+    """A point 1e300 m away and a current of 1e300 A (or 2000: milliamperes) are wrong units, named, with no
+    RuntimeWarning before the error."""
+    import warnings
+
+    from phantom_description.errors import ArgumentError
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ArgumentError, match=match):
+            call()
+
+
+def test_an_unreachable_point_names_its_true_distance():
+    """Within the bound, |p - O| is computed without squaring (hypot): 900 m is reported as 900 m, not inf."""
+    from phantom_pin.closed_form import inverse_kinematics
+
+    with pytest.raises(ValueError, match=r"unreachable.*\|p - O\| = 900 m"):
+        inverse_kinematics([900.0, 0.0, 0.0])
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"stick_speed": 1e300}, r"stick_speed must be in \[0, 10000\] rad/s"),
+    ({"stick_speed": float("nan")}, r"stick_speed"),
+    ({"iterations": 0}, r"iterations must be a positive integer"),
+    ({"iterations": 10**9}, r"iterations"),
+    ({"iterations": 2.5}, r"iterations"),
+    ({"iterations": True}, r"iterations must be a positive integer.*bool"),
+], ids=["speed_huge", "speed_nan", "iter_zero", "iter_huge", "iter_float", "iter_bool"])
+def test_stiction_settings_are_bounded(kwargs, match):
+    """Stick-slip friction: the stick speed is a speed (<= MAX_SPEED), the sweeps a bounded positive integer (1e9
+    sweeps per step would hang a simulation)."""
+    from phantom_description.errors import ArgumentError
+    from phantom_pin.friction import Stiction
+
+    with pytest.raises(ArgumentError, match=match):
+        Stiction([0.1] * 3, [0.1] * 3, [0.0] * 3, **kwargs)
