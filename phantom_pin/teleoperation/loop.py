@@ -69,6 +69,8 @@ def run_teleoperation(slave: str = "panda", duration: float = 6.0, dt: float = 1
     if n < 1 or abs(n * dt - duration) > 1e-9 * duration:
         raise TeleopError(f"dt = {dt} s must divide duration = {duration} s")
     orientation = as_bool(orientation, "orientation", error=TeleopError)
+    encoder = as_bool(encoder, "encoder", error=TeleopError)
+    damping_deadband = as_bool(damping_deadband, "damping_deadband", error=TeleopError)
     d = delay_samples(delay, dt)
     if d > n:
         raise TeleopError(f"delay must be at most duration = {duration} s (nothing would arrive), got {delay!r} s")

@@ -204,3 +204,15 @@ def test_stiction_settings_are_bounded(kwargs, match):
 
     with pytest.raises(ArgumentError, match=match):
         Stiction([0.1] * 3, [0.1] * 3, [0.0] * 3, **kwargs)
+
+
+@pytest.mark.parametrize("flag", ["encoder", "damping_deadband", "orientation"])
+@pytest.mark.parametrize("value", ["no", 0, 1.0, None, np.array([True])])
+def test_teleoperation_flags_are_booleans(flag, value):
+    """'no' (any non-empty string) used to be taken as True: a flag is True or False (numpy's bool too), refused
+    before the run starts, naming the flag."""
+    import phantom_pin as pp
+    from phantom_pin.teleoperation import TeleopError
+
+    with pytest.raises(TeleopError, match=rf"{flag} must be True or False"):
+        pp.run_teleoperation("panda", duration=0.01, **{flag: value})
