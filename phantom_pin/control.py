@@ -16,6 +16,11 @@ in a user's 1 kHz loop). Its limit is asked once per sample for the torque it al
 peak torque through the capstan (:class:`MotorLimit`, phantom_description.actuation), or any object with a method
 ``allowed(t, command) -> (3,)`` [N m on theta] and a ``name`` (a thermal limit that integrates the heat of what it
 lets through, clip(command, allowed), plugs in so).
+
+The compiled plant (phantom_pin.fast.plant, the extra ``fast``): every built-in controller, their sums, the saturation
+with a :class:`MotorLimit` or the thermal limit, and the computation delay describe themselves as numbers
+(:meth:`Controller.compiled_law`), so that ``simulate`` runs them compiled end to end; a controller of your own (any
+callable, or a subclass with its own ``__call__``) runs on the Python path, as it always has.
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ from phantom_description.actuation import LIMIT_KINDS, Actuation, load_actuation
 from phantom_description.checks import as_nonnegative_float, as_per_joint, as_positive_float, as_unit_vector, as_vec3
 from phantom_description.errors import ArgumentTypeError, SaturationWarning
 
+from .fast import plant
 from .friction import friction_torque
 from .model import PhantomModel
 from .thermal import LIMITS, ThermalLimit
@@ -58,6 +64,21 @@ def _check_model(model) -> PhantomModel:
     return model
 
 
+def _constants(model: PhantomModel) -> np.ndarray | str:
+    """The model's constant vector for the compiled plant (phantom_pin.fast.backend), or why there is none."""
+    try:
+        return model.backend.compiled_constants()
+    except ValueError as e:
+        return f"its model's backend does not compile ({e})"
+
+
+def _own_call(c, cls) -> str | None:
+    """Why ``c`` (an instance of ``cls`` or of a subclass) is not ``cls``'s own law, or None if it is."""
+    if type(c) is cls:
+        return None
+    return f"{type(c).__name__} is a subclass of {cls.__name__} (its __call__ is Python's to run)"
+
+
 class Controller:
     """Base class: ``tau = c(t, theta, dtheta)`` [N m on theta]; ``c1 + c2`` sums controllers."""
 
@@ -73,6 +94,13 @@ class Controller:
         if isinstance(other, (int, float)) and other == 0:
             return self
         return NotImplemented
+
+    def compiled_law(self, dt: float, sampled: bool) -> plant.Law | str:
+        """This controller as the compiled plant runs it (a :class:`phantom_pin.fast.plant.Law`: its parameters as
+        numbers), or a sentence saying why it cannot run there, for a run of sample period ``dt`` [s] in which it is
+        called only at the samples (``sampled``, the zero-order hold) or at an integrator's stages too. The base
+        class's answer: a controller's own ``__call__`` is Python, and runs on the Python path."""
+        return f"{type(self).__name__} is a Python controller (its own __call__)"
 
 
 class Sum(Controller):
@@ -95,6 +123,18 @@ class Sum(Controller):
     def __repr__(self) -> str:
         return " + ".join(type(c).__name__ for c in self.terms)
 
+    def compiled_law(self, dt, sampled):
+        why = _own_call(self, Sum)
+        if why:
+            return why
+        laws = []
+        for i, c in enumerate(self.terms):
+            law = c.compiled_law(dt, sampled)
+            if isinstance(law, str):
+                return f"term {i} of the sum: {law}"
+            laws.append(law)
+        return plant.total(laws)
+
 
 class GravityCompensation(Controller):
     """tau = N(theta) of eq. (7) of the controller's model (it holds the arm if the model is the plant)."""
@@ -105,6 +145,10 @@ class GravityCompensation(Controller):
 
     def __call__(self, t, theta, dtheta):
         return self._g(theta)
+
+    def compiled_law(self, dt, sampled):
+        c = _own_call(self, GravityCompensation) or _constants(self.model)
+        return c if isinstance(c, str) else plant.gravity(c)
 
 
 class FrictionCompensation(Controller):
@@ -145,6 +189,11 @@ class FrictionCompensation(Controller):
     def __call__(self, t, theta, dtheta):
         return friction_torque(dtheta, self.coulomb, self.viscous, self.velocity_scale, self._mode, self._deadband)
 
+    def compiled_law(self, dt, sampled):
+        why = _own_call(self, FrictionCompensation)
+        return why or plant.friction_compensation(self.coulomb, self.viscous, self.velocity_scale, self._mode,
+                                                  self._deadband)
+
 
 class VirtualWall(Controller):
     """A wall: the half-space (p - point) . normal < 0, p the tool point, point and unit normal in {s} [m].
@@ -176,6 +225,10 @@ class VirtualWall(Controller):
     def __call__(self, t, theta, dtheta):
         p, Jp = self._fast.tool_point_jacobian(theta)
         return Jp.T @ self._force(p, Jp, dtheta)
+
+    def compiled_law(self, dt, sampled):
+        c = _own_call(self, VirtualWall) or _constants(self.model)
+        return c if isinstance(c, str) else plant.wall(c, self.point, self.normal, self.stiffness, self.damping)
 
 
 class Spring(Controller):
@@ -211,6 +264,10 @@ class Spring(Controller):
         p, Jp = self._fast.tool_point_jacobian(theta)
         return Jp.T @ self._force(p, Jp, dtheta)
 
+    def compiled_law(self, dt, sampled):
+        c = _own_call(self, Spring) or _constants(self.model)
+        return c if isinstance(c, str) else plant.spring(c, self.anchor, self.stiffness, self.damping, self._P)
+
 
 class ComputedTorque(Controller):
     """Computed torque (inverse dynamics) tracking, eq. (7) of the controller's model:
@@ -235,6 +292,12 @@ class ComputedTorque(Controller):
         qd, dqd, ddqd = self.reference(t)
         a = ddqd + self.kd * (dqd - dtheta) + self.kp * (qd - theta)
         return self._fast.mass_matrix(theta) @ a + self._fast.nonlinear_effects(theta, dtheta)
+
+    def compiled_law(self, dt, sampled):
+        """Compiled with ``reference`` tabulated beforehand at every time the plant will evaluate the law (it is a
+        function of t alone: ``reference(t) -> (theta_d, dtheta_d, ddtheta_d)``)."""
+        c = _own_call(self, ComputedTorque) or _constants(self.model)
+        return c if isinstance(c, str) else plant.computed_torque(c, self.kp, self.kd, self.reference)
 
 
 class TorqueLimit(Protocol):
@@ -261,6 +324,10 @@ class MotorLimit:
 
     def allowed(self, t: float, command: np.ndarray) -> np.ndarray:
         return self.torque
+
+    def compiled_limit(self, dt: float, sampled: bool) -> plant.Limit | str:
+        """This limit as the compiled plant runs it (constant torques)."""
+        return plant.constant_limit(self.torque, owner=self)
 
 
 class Saturation:
@@ -407,6 +474,50 @@ class MotorSaturation(Controller, Saturation):
     def __call__(self, t, theta, dtheta):
         return self.apply(t, np.asarray(self.controller(t, theta, dtheta), dtype=float), stacklevel=3)
 
+    def compiled_law(self, dt, sampled):
+        """Compiled with its record (and its limit's state, the thermal one's) carried through the run and written back
+        at the end; its warning, due at the first clip, is given at the end of the run with the text it had then."""
+        why = _own_call(self, MotorSaturation)
+        if why:
+            return why
+        c = self.controller
+        law = (c.compiled_law(dt, sampled) if isinstance(c, Controller)
+               else f"its controller {type(c).__name__} is a Python callable")
+        if isinstance(law, str):
+            return f"MotorSaturation's controller: {law}"
+        to_limit = getattr(self.limit, "compiled_limit", None)
+        if to_limit is None:
+            return f"its limit {self.limit_kind!r} ({type(self.limit).__name__}) is a Python object"
+        limit = to_limit(dt, sampled)
+        if isinstance(limit, str):
+            return f"MotorSaturation's limit: {limit}"
+        record = {k: getattr(self, k) for k in ("count", "calls", "first_time", "last_time", "first_allowed",
+                                                "lowest_allowed", "allowed", "peak_command", "last_saturated")}
+        record["warned"] = self._warned
+        return plant.saturation(law, limit, record, self.warn, self._from_compiled, owner=self)
+
+    def _from_compiled(self, rec: dict) -> list:
+        """The compiled run's final record written back; the warning it owes (its text as at the first clip)."""
+        owed = []
+        snap = rec["snapshot"]
+        if snap is not None:  # report() as it read at the first clip: the record (and the windings) then
+            self.count, self.calls, self.peak_command = snap["count"], snap["calls"], snap["peak_command"]
+            self.lowest_allowed, self.first_time = snap["lowest_allowed"], snap["first_time"]
+            self.first_allowed = snap["first_allowed"]
+            thermal = self.thermal
+            if thermal is not None:
+                now = thermal.network._tw, getattr(thermal, "hottest", None)
+                thermal.network._tw, thermal.hottest = snap["winding"].tolist(), snap["hottest"]
+            owed.append((self.report(), SaturationWarning))
+            if thermal is not None:
+                thermal.network._tw, thermal.hottest = now
+        self.count, self.calls = rec["count"], rec["calls"]
+        self.first_time, self.last_time = rec["first_time"], rec["last_time"]
+        self.first_allowed, self.lowest_allowed = rec["first_allowed"], rec["lowest_allowed"]
+        self.allowed = self.limit.torque if isinstance(self.limit, MotorLimit) else rec["allowed"]
+        self.peak_command, self.last_saturated, self._warned = rec["peak_command"], rec["last_saturated"], rec["warned"]
+        return owed
+
 
 class ComputationDelay(Controller):
     """``controller`` with its command delayed by ``samples`` whole periods ``dt``: computation delay.
@@ -451,3 +562,22 @@ class ComputationDelay(Controller):
             self._buffer[k - self.samples] = None  # keep only the commands still to come
             return out
         return self._buffer[0] if self.initial is None else self.initial
+
+    def compiled_law(self, dt, sampled):
+        """Compiled when the run calls it at its own samples only: ``zero_order_hold=True`` and the run's dt."""
+        why = _own_call(self, ComputationDelay)
+        if why:
+            return why
+        if not sampled:
+            return "ComputationDelay is called at the samples only (zero_order_hold=True); the Python path refuses it"
+        if float(dt) != self.dt:
+            return f"ComputationDelay's dt = {self.dt:g} s is not the run's dt = {dt:g} s"
+        c = self.controller
+        law = (c.compiled_law(dt, sampled) if isinstance(c, Controller)
+               else f"its controller {type(c).__name__} is a Python callable")
+        if isinstance(law, str):
+            return f"ComputationDelay's controller: {law}"
+        return plant.delay(law, self.samples, self.initial, self._from_compiled, owner=self)
+
+    def _from_compiled(self, next_sample: int, buffer: list) -> None:
+        self._next, self._buffer = next_sample, buffer

@@ -50,6 +50,7 @@ integrator's error (tests/test_plant.py).
 
 from __future__ import annotations
 
+import re
 import warnings
 from dataclasses import dataclass, field
 from typing import Callable
@@ -57,23 +58,30 @@ from typing import Callable
 import numpy as np
 
 from phantom_description.actuation import Actuation, load_actuation
-from phantom_description.checks import as_bool, as_nonnegative_float, as_positive_float
-from phantom_description.errors import ArgumentTypeError
+from phantom_description.checks import MAX_BATCH_STATES, as_bool, as_nonnegative_float, as_positive_float
+from phantom_description.errors import ArgumentTypeError, SaturationWarning
 
-from .control import Saturation
-from .errors import JointLimitWarning, SimulationDiverged
+from .control import Controller, MotorLimit, Saturation
+from .errors import FrictionWarning, JointLimitWarning, SimulationDiverged
+from .fast import plant
 from .friction import Stiction, friction_mode
 from .model import PhantomModel
 from .thermal import LIMITS, ThermalLimit
 
-__all__ = ["SimulationResult", "JointStops", "simulate", "energy", "METHODS",
-           "VELOCITY_ESTIMATES", "MAX_STEPS"]
+__all__ = ["SimulationResult", "BatchResult", "JointStops", "simulate", "simulate_batch", "energy", "METHODS",
+           "VELOCITY_ESTIMATES", "MAX_STEPS", "MAX_BATCH_SAMPLES", "ENGINES"]
 
 METHODS = ("rk4", "semi_implicit_euler", "moreau_midpoint")
+#: ``simulate(engine=...)``: "auto" (compiled when everything in the run is representable, Python otherwise),
+#: "compiled" (an error naming what is not), "python" (the reference path).
+ENGINES = ("auto", "compiled", "python")
 VELOCITY_ESTIMATES = ("exact", "backward_difference")
 #: Most steps of one simulate() call (1000 s at 1 kHz; the result holds about 30 floats per step, 240 MB);
 #: steps times substeps is bounded by 10 x MAX_STEPS.
 MAX_STEPS = 1_000_000
+#: Most samples of one simulate_batch call, runs x (duration / dt + 1): phantom_description.checks.MAX_BATCH_STATES,
+#: the bound of every batch of the package (its record holds about 100 bytes per sample: 1 GB at the bound).
+MAX_BATCH_SAMPLES = MAX_BATCH_STATES
 _WORK = ("motor", "tool", "stops", "friction", "stop_dissipation")
 
 
@@ -148,7 +156,8 @@ class SimulationResult:
     [N m]; ``stop_potential`` (n+1,) [J]; ``work``: cumulative works [J], (n+1,) each: ``motor`` (sat(tau) .
     dtheta), ``tool`` (F . p_dot), ``stops`` (tau_stop . dtheta), ``friction`` (energy friction took out,
     tau_f . dtheta) and ``stop_dissipation`` (energy the stops took out). ``winding_temperature`` (n+1, 3) [degC]:
-    the modelled motor windings at each sample (``motor_limit="thermal"``; else None). Unpacks as
+    the modelled motor windings at each sample (``motor_limit="thermal"``; else None). ``path``: which ran,
+    ``"compiled"`` (phantom_pin.fast.plant) or ``"python"``, and ``path_note`` why. Unpacks as
     ``times, theta, dtheta``.
     """
 
@@ -165,6 +174,8 @@ class SimulationResult:
     stop_potential: np.ndarray | None = None
     work: dict = field(default_factory=dict)
     winding_temperature: np.ndarray | None = None
+    path: str = "python"
+    path_note: str = ""
 
     def __iter__(self):  # times, theta, dtheta = simulate(...)
         return iter((self.times, self.theta, self.dtheta))
@@ -173,6 +184,38 @@ class SimulationResult:
     def saturation_count(self) -> np.ndarray:
         """Number of samples at which each motor was clipped, (3,) int."""
         return np.zeros(3, dtype=int) if self.saturated is None else np.count_nonzero(self.saturated, axis=0)
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """Many runs of one duration and dt (:func:`simulate_batch`), every array sampled at ``times`` (n+1,) [s].
+
+    Per run i (first axis, N runs): ``theta``, ``dtheta`` (N, n+1, 3) [rad, rad/s] the true state; ``tau`` (N, n+1, 3)
+    [N m] the motor torque applied; ``saturated`` (N, n+1, 3) bool; ``tool_point`` (N, n+1, 3) [m] the true tool point
+    in {s} (eq. 4); ``diverged`` (N,) bool and ``diverged_at`` (N,) [s] (NaN if not; a diverged run's records are NaN
+    from the step that diverged on, or wholly on the Python path, which does not keep them; its time there is the
+    one its error names, to 6 digits); ``path`` and
+    ``path_note`` (N,) as :class:`SimulationResult`'s.
+    """
+
+    times: np.ndarray
+    theta: np.ndarray
+    dtheta: np.ndarray
+    tau: np.ndarray
+    saturated: np.ndarray
+    tool_point: np.ndarray
+    diverged: np.ndarray
+    diverged_at: np.ndarray
+    path: tuple
+    path_note: tuple
+
+    def __len__(self) -> int:
+        return self.theta.shape[0]
+
+    @property
+    def saturation_count(self) -> np.ndarray:
+        """Number of samples at which each motor was clipped, (N, 3) int."""
+        return np.count_nonzero(self.saturated, axis=1)
 
 
 def _torque_function(tau) -> Callable[[float, np.ndarray, np.ndarray], np.ndarray]:
@@ -219,7 +262,7 @@ def simulate(model: PhantomModel, theta0, dtheta0, duration: float, dt: float, t
              method: str = "rk4", zero_order_hold: bool = False, *, stops=True, motor_limit: str | None = "peak",
              tool_force=None, encoder: bool = False, velocity_estimate: str = "exact", rotor_inertia: bool = False,
              substeps: int = 1, actuation: Actuation | None = None,
-             thermal: ThermalLimit | None = None) -> SimulationResult:
+             thermal: ThermalLimit | None = None, engine: str = "auto") -> SimulationResult:
     """Integrate the plant of the module docstring from (theta0, dtheta0) for ``duration`` [s].
 
     ``tau``: None (passive), a constant (3,) [N m] or a controller ``tau(t, theta, dtheta) -> (3,)`` (e.g. from
@@ -236,7 +279,72 @@ def simulate(model: PhantomModel, theta0, dtheta0, duration: float, dt: float, t
     ``velocity_estimate``: 'exact' or 'backward_difference' (needs ``zero_order_hold``). ``rotor_inertia``: add
     the reflected rotor inertia. ``substeps``: plant steps per ``dt``. ``actuation``: the drives (default: the
     data file's, :func:`phantom_description.actuation.load_actuation`). ``dt`` [s] must divide ``duration``.
+
+    ``engine``: ``"auto"`` (default) runs the compiled plant (phantom_pin.fast.plant, the extra ``fast``) when
+    everything in the run is representable there: the model's backend compiles, ``tau`` is None, a constant or a
+    built-in controller of phantom_pin.control (gravity and friction compensation, wall, spring, computed torque,
+    their sums, MotorSaturation with the peak, continuous or thermal limit, ComputationDelay), ``tool_force`` is None
+    or constant and ``motor_limit`` is a string or None; anything else (a Python function as ``tau`` or
+    ``tool_force``, a limit object of your own) runs on the Python path, the reference. ``"python"`` forces it;
+    ``"compiled"`` raises ValueError naming what is not representable. ``result.path`` says which ran and
+    ``result.path_note`` why. Both give the same run to rounding (tests/test_compiled_plant.py); warnings are the
+    same, given at the end of the run (a MotorSaturation's, due at its first clip, too, with the text it had then).
     """
+    r = _prepare(model, theta0, dtheta0, duration, dt, tau, friction, method, zero_order_hold, stops, motor_limit,
+                 tool_force, encoder, velocity_estimate, rotor_inertia, substeps, actuation, thermal, engine)
+    out, owed, path, why = _run(r, engine)
+    for message, category in owed:  # what the controller's saturations would have warned during the run
+        warnings.warn(message, category, stacklevel=2)
+    if isinstance(out, SimulationDiverged):
+        raise out
+    sat, mode, stop = r.sat, r.mode, r.stop
+    theta, dtheta, taus, cmds, saturated, th_meas, dth_meas, work, winding, stop_tau, stop_V, forces, times = out
+
+    if stop is None and model.limits != "ignore" and not np.all(model.within_limits(theta)):
+        k = int(np.flatnonzero(~model.within_limits(theta))[0])
+        warnings.warn(f"simulated trajectory leaves the joint limits at t = {times[k]:.6g} s (joint stops are "
+                      f"off: stops=False)", JointLimitWarning, stacklevel=2)
+    if sat is not None and sat.saturated:
+        sat.warn_once(stacklevel=2)
+    if mode:
+        model.friction_model.check_speed(dtheta, smooth=mode == 2, stacklevel=2)
+    return SimulationResult(times, theta, dtheta, taus, tau_command=cmds, saturated=saturated, theta_measured=th_meas,
+                            dtheta_measured=dth_meas, tool_force=forces, stop_torque=stop_tau,
+                            stop_potential=stop_V, work={name: work[:, i] for i, name in enumerate(_WORK)},
+                            winding_temperature=winding, path=path, path_note=why)
+
+
+@dataclass
+class _Prepared:
+    """simulate's arguments checked and converted (what both paths run)."""
+
+    model: PhantomModel
+    theta0: np.ndarray
+    dtheta0: np.ndarray
+    n: int
+    dt: float
+    method: str
+    zero_order_hold: bool
+    substeps: int
+    stiction: Stiction | None
+    mode: int
+    stop: JointStops | None
+    tau: object
+    torque: Callable
+    tool_force: object
+    force: Callable | None
+    encoder: bool
+    velocity_estimate: str
+    rotor_inertia: bool
+    act: Actuation
+    therm: ThermalLimit | None
+    sat: Saturation | None
+
+
+def _prepare(model, theta0, dtheta0, duration, dt, tau, friction, method, zero_order_hold, stops, motor_limit,
+             tool_force, encoder, velocity_estimate, rotor_inertia, substeps, actuation, thermal,
+             engine) -> _Prepared:
+    """Every argument of :func:`simulate` checked (its errors), before anything runs."""
     if not isinstance(model, PhantomModel):
         raise TypeError(f"model must be a PhantomModel (phantom_pin.load()), got {type(model).__name__}")
     if not isinstance(method, str) or method not in METHODS:
@@ -244,6 +352,8 @@ def simulate(model: PhantomModel, theta0, dtheta0, duration: float, dt: float, t
     for name, v in (("duration", duration), ("dt", dt)):
         if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
             raise ArgumentTypeError(f"{name} must be a number of seconds, got {type(v).__name__} {v!r}")
+    if not isinstance(engine, str) or engine not in ENGINES:
+        raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
     as_bool(zero_order_hold, "zero_order_hold")
     if velocity_estimate not in VELOCITY_ESTIMATES:
         raise ValueError(f"velocity_estimate must be one of {VELOCITY_ESTIMATES}, got {velocity_estimate!r}")
@@ -296,6 +406,149 @@ def simulate(model: PhantomModel, theta0, dtheta0, duration: float, dt: float, t
     except ArgumentTypeError:
         raise ArgumentTypeError(f"motor_limit must be one of {LIMITS}, a torque limit object (a method allowed(t, "
                         f"command)) or None, got {type(motor_limit).__name__}") from None
+    return _Prepared(model, theta0, dtheta0, n, dt, method, bool(zero_order_hold), int(substeps), stiction, mode, stop,
+                     tau, torque, tool_force, force, encoder, velocity_estimate, rotor_inertia, act, therm, sat)
+
+
+def _run(r: _Prepared, engine: str):
+    """One prepared run on the compiled plant if it can, else on the Python path: (records, warnings owed, path,
+    why); records are a SimulationDiverged when the compiled run diverged (raised after the owed warnings)."""
+    model, theta0, dtheta0, n, dt, method = r.model, r.theta0, r.dtheta0, r.n, r.dt, r.method
+    zero_order_hold, substeps, stiction, mode, stop = r.zero_order_hold, r.substeps, r.stiction, r.mode, r.stop
+    tau, torque, tool_force, force, encoder = r.tau, r.torque, r.tool_force, r.force, r.encoder
+    velocity_estimate, rotor_inertia, act, therm, sat = r.velocity_estimate, r.rotor_inertia, r.act, r.therm, r.sat
+    plan, why = (None, "engine='python'") if engine == "python" else _compiled_plan(
+        model, theta0, dtheta0, n, dt, method, zero_order_hold, substeps, stiction, mode, stop, tau, tool_force,
+        encoder, velocity_estimate, rotor_inertia, sat, act)
+    if plan is None and engine == "compiled":
+        raise ValueError(f"engine='compiled' cannot run this simulation: {why}")
+    out, owed = None, []
+    if plan is not None:
+        out, owed = _compiled_run(plan, n, dt)
+        if isinstance(out, SimulationDiverged):
+            return out, owed, "compiled", ""
+        if isinstance(out, tuple) and isinstance(out[0], str):  # handed back: the Python path runs (and raises)
+            if engine == "compiled" and not out[1]:
+                raise ValueError(f"engine='compiled' cannot run this simulation: {out[0]}")
+            why, out = out[0], None
+    if out is None:
+        out = _python_run(model, theta0, dtheta0, n, dt, method, zero_order_hold, substeps, stiction, mode, stop,
+                          torque, force, sat, act, therm, encoder, velocity_estimate, rotor_inertia)
+        path = "python"
+    else:
+        path = "compiled"
+        why = "the compiled plant (phantom_pin.fast.plant)"
+    return out, owed, path, why
+
+
+@dataclass
+class _Plan:
+    case: plant.Case
+    sat: Saturation | None
+    tool_force: np.ndarray | None
+
+
+def _stateful_owners(law: plant.Law) -> list:
+    """The Python objects with a state that a law's nodes carry (each may appear once in a run)."""
+    out = []
+    if law.owner is not None:
+        out.append(law.owner)
+    if law.limit is not None and law.limit.thermal is not None:
+        out.append(law.limit.owner)
+    for c in law.children:
+        out += _stateful_owners(c)
+    return out
+
+
+def _compiled_plan(model, theta0, dtheta0, n, dt, method, zero_order_hold, substeps, stiction, mode, stop, tau,
+                   tool_force, encoder, velocity_estimate, rotor_inertia, sat, act) -> tuple[_Plan | None, str]:
+    """The run as numbers for the compiled plant (phantom_pin.fast.plant.Case), or (None, why not)."""
+    try:
+        constants = model.backend.compiled_constants()
+    except ValueError as e:
+        return None, f"the model's backend does not compile: {e}"
+    if callable(tool_force):
+        return None, "tool_force is a function F(t, theta, dtheta): the Python path calls it"
+    if tau is None:
+        law = plant.constant(np.zeros(3))
+    elif isinstance(tau, Controller):
+        law = tau.compiled_law(dt, bool(zero_order_hold))
+    elif callable(tau):
+        return None, f"tau is a Python callable ({type(tau).__name__}): the Python path calls it"
+    else:
+        law = plant.constant(PhantomModel._vec(tau, "tau"))
+    if isinstance(law, str):
+        return None, law
+    limit = None
+    if sat is not None:
+        to_limit = getattr(sat.limit, "compiled_limit", None)
+        if to_limit is None:
+            return None, f"motor_limit {type(sat.limit).__name__} is a Python object (its allowed(t, command))"
+        limit = to_limit(dt, True)  # the plant's saturation asks it once per sample
+        if isinstance(limit, str):
+            return None, f"motor_limit: {limit}"
+    owners = _stateful_owners(law) + ([limit.owner] if limit is not None and limit.thermal is not None else [])
+    if len({id(x) for x in owners}) != len(owners):
+        return None, "one stateful object (a MotorSaturation, ComputationDelay or thermal limit) appears twice"
+    m = METHODS.index(method)
+    rows = plant.reference_rows(n, dt, int(substeps), m, bool(zero_order_hold))
+    if rows > plant.MAX_REFERENCE_ROWS and any(x.reference is not None for x in _nodes(law)):
+        return None, (f"the computed torque's reference would be tabulated at {rows} times, more than "
+                      f"{plant.MAX_REFERENCE_ROWS} (phantom_pin.fast.plant.MAX_REFERENCE_ROWS)")
+    F = None if tool_force is None else PhantomModel._vec(tool_force, "tool_force")
+    case = plant.Case(
+        constants=constants, theta0=theta0, dtheta0=dtheta0, law=law, method=m,
+        zero_order_hold=bool(zero_order_hold), substeps=int(substeps), friction=mode,
+        stiction=None if stiction is None else (stiction.coulomb, stiction.static, stiction.viscous,
+                                                stiction.stick_speed, stiction.iterations),
+        stops=None if stop is None else (stop.stiffness, stop.damping, stop.skin), tool_force=F,
+        quantum=np.array(act.encoder_quantum) if encoder else None,
+        backward=velocity_estimate == "backward_difference",
+        rotor=np.array(act.reflected_rotor_inertia) if rotor_inertia else None, limit=limit)
+    return _Plan(case, sat, F), ""
+
+
+def _nodes(law: plant.Law) -> list:
+    out = [law]
+    for c in law.children:
+        out += _nodes(c)
+    return out
+
+
+def _compiled_run(plan: _Plan, n: int, dt: float):
+    """Run the plan in the compiled plant: (the records as _python_run returns them, the warnings owed), or
+    (SimulationDiverged, owed), or ((why, bad_torque), []) when the run is handed back to the Python path (nothing
+    written back)."""
+    rec = plant.run([plan.case], n, dt, full=True)
+    mod = plant.module()
+    status = int(rec.status[0])
+    if status == mod.ST_UNSUPPORTED:
+        return ("the compiled plant handed the run back (a thermal limit asked over another interval than its "
+                "sample)", False), []
+    if status == mod.ST_BAD_TORQUE:
+        return ("the controller returned a non-finite torque (the Python path reports it)", True), []
+    owed = plant.finish(plan.case, rec, 0)
+    sat = plan.sat
+    if sat is not None:
+        r = plant.read_record(rec.plant_state[0])
+        sat.count, sat.calls, sat.first_time, sat.last_time = r["count"], r["calls"], r["first_time"], r["last_time"]
+        sat.first_allowed, sat.peak_command, sat.last_saturated = r["first_allowed"], r["peak_command"], \
+            r["last_saturated"]
+        sat.lowest_allowed = r["lowest_allowed"] if sat._stateful else None
+        sat.allowed = sat.limit.torque if isinstance(sat.limit, MotorLimit) else r["allowed"]
+    if status == mod.ST_DIVERGED:
+        return SimulationDiverged(f"simulation diverged at t = {rec.info[0, 0]:.6g} s (reduce dt = {dt:g} s)"), owed
+    times = dt * np.arange(n + 1)
+    forces = np.zeros((n + 1, 3)) if plan.tool_force is None else np.tile(plan.tool_force, (n + 1, 1))
+    winding = None if rec.winding is None else rec.winding[0]
+    return (rec.theta[0], rec.dtheta[0], rec.tau[0], rec.command[0], rec.saturated[0], rec.theta_measured[0],
+            rec.dtheta_measured[0], rec.work[0], winding, rec.stop_torque[0], rec.stop_potential[0], forces,
+            times), owed
+
+
+def _python_run(model, theta0, dtheta0, n, dt, method, zero_order_hold, substeps, stiction, mode, stop, torque,
+                force, sat, act, therm, encoder, velocity_estimate, rotor_inertia) -> tuple:
+    """The Python path of :func:`simulate` (the reference the compiled plant is held to): its records."""
     fast = model.fast
     lim = np.array(model.theta_limits)
     plim = np.array(model.parallelogram_limits)
@@ -432,18 +685,189 @@ def simulate(model: PhantomModel, theta0, dtheta0, duration: float, dt: float, t
         for k in range(n + 1):
             forces[k] = force(times[k], theta[k], dtheta[k])
 
-    if stop is None and model.limits != "ignore" and not np.all(model.within_limits(theta)):
-        k = int(np.flatnonzero(~model.within_limits(theta))[0])
-        warnings.warn(f"simulated trajectory leaves the joint limits at t = {times[k]:.6g} s (joint stops are "
-                      f"off: stops=False)", JointLimitWarning, stacklevel=2)
-    if sat is not None and sat.saturated:
-        sat.warn_once(stacklevel=2)
-    if mode:
-        model.friction_model.check_speed(dtheta, smooth=mode == 2, stacklevel=2)
-    return SimulationResult(times, theta, dtheta, taus, tau_command=cmds, saturated=saturated, theta_measured=th_meas,
-                            dtheta_measured=dth_meas, tool_force=forces, stop_torque=stop_tau,
-                            stop_potential=stop_V, work={name: work[:, i] for i, name in enumerate(_WORK)},
-                            winding_temperature=winding)
+    return theta, dtheta, taus, cmds, saturated, th_meas, dth_meas, work, winding, stop_tau, stop_V, forces, times
+
+
+def _per_run(value, name: str, is_one) -> list | None:
+    """``value`` as a list of per-run values if it is a sequence of them (a list or tuple, or an array of rows),
+    else None (one value for every run); ``is_one(value)`` tells a single value from a sequence."""
+    if is_one(value):
+        return None
+    if isinstance(value, np.ndarray):
+        if value.ndim == 2 and value.shape[1] == 3:
+            return list(value)
+        raise ValueError(f"{name} must be one value (3,) or one row (3,) per run (N, 3), got shape {value.shape}")
+    if isinstance(value, (list, tuple)):
+        return list(value)
+    return None
+
+
+def _one_vector(x) -> bool:
+    """Whether ``x`` is one value for every run (None, a function or controller, one (3,) vector), not N of them."""
+    if x is None or callable(x):
+        return True
+    if isinstance(x, np.ndarray):
+        return x.ndim <= 1
+    if isinstance(x, (list, tuple)):
+        return all(isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) for v in x)
+    return True
+
+
+def simulate_batch(model, theta0, dtheta0, duration: float, dt: float, tau=None, friction=False, method="rk4",
+                   zero_order_hold: bool = False, *, stops=True, motor_limit: str | None = "peak", tool_force=None,
+                   encoder: bool = False, velocity_estimate: str = "exact", rotor_inertia: bool = False,
+                   substeps=1, actuation: Actuation | None = None, num_threads: int = 1,
+                   engine: str = "auto") -> BatchResult:
+    """N runs of :func:`simulate`'s plant, one duration and dt, in one call: the batch form for studies.
+
+    Per run (give a sequence of N values, or one value for all): ``model`` (the plant: a PhantomModel, e.g.
+    phantom_pin.perturbation.load_perturbed's), ``theta0`` and ``dtheta0`` ((3,) or (N, 3)), ``tau`` (None, a
+    constant (3,) or (N, 3), a controller, or a list of N of those: a controller with a state, a MotorSaturation or a
+    ComputationDelay, must be one per run), ``friction`` (False, True, 'smooth', a Stiction, or a list), ``method``,
+    ``substeps``, ``tool_force`` (None, a constant (3,) or (N, 3), or a list). The rest as simulate's, for all runs.
+    Runs x (duration / dt + 1) is at most :data:`MAX_BATCH_SAMPLES` (phantom_description.checks.MAX_BATCH_STATES).
+
+    Every run that the compiled plant can run (simulate's ``engine`` rule) runs there, all in one compiled call, in
+    ``num_threads`` threads (chunks of runs: the loop releases the GIL); the others on the Python path, one after
+    the other. Each run's results are simulate's (tests/test_compiled_plant.py). A diverged run does not raise: it
+    is marked in ``diverged`` (:class:`BatchResult`). Warnings are summed up over the batch, one per kind (motor
+    saturation, controllers' saturations, joint limits left with the stops off, friction's dissipative range).
+    """
+    from .fast.kernels import as_num_threads
+
+    threads = as_num_threads(num_threads)
+    if not isinstance(engine, str) or engine not in ENGINES:
+        raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
+    per = {
+        "model": _per_run(model, "model", lambda x: isinstance(x, PhantomModel)),
+        "theta0": _per_run(theta0, "theta0", _one_vector),
+        "dtheta0": _per_run(dtheta0, "dtheta0", _one_vector),
+        "tau": _per_run(tau, "tau", _one_vector),
+        "friction": _per_run(friction, "friction", lambda x: not isinstance(x, (list, tuple))),
+        "method": _per_run(method, "method", lambda x: isinstance(x, str)),
+        "substeps": _per_run(substeps, "substeps", lambda x: not isinstance(x, (list, tuple, np.ndarray))),
+        "tool_force": _per_run(tool_force, "tool_force", _one_vector),
+    }
+    sizes = {k: len(v) for k, v in per.items() if v is not None}
+    if len(set(sizes.values())) > 1:
+        raise ValueError(f"the per-run arguments must have the same length, got {sizes}")
+    N = next(iter(sizes.values()), 1)
+    if N < 1:
+        raise ValueError("simulate_batch needs at least one run (the per-run arguments are empty)")
+    one = {"model": model, "theta0": theta0, "dtheta0": dtheta0, "tau": tau, "friction": friction, "method": method,
+           "substeps": substeps, "tool_force": tool_force}
+
+    def arg(name, i):
+        v = per[name]
+        return one[name] if v is None else v[i]
+
+    runs = []
+    drives: dict[int, Actuation] = {}  # each plant's drives, read from its data file once in this call
+    for i in range(N):
+        pl = arg("model", i)
+        act = actuation
+        if act is None and isinstance(pl, PhantomModel):
+            key = id(pl.device_data)
+            act = drives[key] = drives[key] if key in drives else load_actuation(pl.device_data)
+        r = _prepare(pl, arg("theta0", i), arg("dtheta0", i), duration, dt, arg("tau", i),
+                     arg("friction", i), arg("method", i), zero_order_hold, stops, motor_limit, arg("tool_force", i),
+                     encoder, velocity_estimate, rotor_inertia, arg("substeps", i), act, None, engine)
+        if i == 0 and N * (r.n + 1) > MAX_BATCH_SAMPLES:
+            raise ValueError(f"{N} runs x {r.n + 1} samples is more than {MAX_BATCH_SAMPLES} "
+                             f"(phantom_pin.simulation.MAX_BATCH_SAMPLES): split the batch")
+        runs.append(r)
+    n, dt = runs[0].n, runs[0].dt
+    if per["tau"] is None and N > 1 and isinstance(tau, Controller):
+        law = tau.compiled_law(dt, bool(zero_order_hold))
+        if not isinstance(law, str) and _stateful_owners(law):
+            raise ValueError("tau holds a controller with a state (a MotorSaturation, ComputationDelay or thermal "
+                             "limit): give one per run, a list of N controllers")
+    plans, notes = [], [""] * N
+    for i, r in enumerate(runs):
+        plan, why = (None, "engine='python'") if engine == "python" else _compiled_plan(
+            r.model, r.theta0, r.dtheta0, n, dt, r.method, r.zero_order_hold, r.substeps, r.stiction, r.mode,
+            r.stop, r.tau, r.tool_force, r.encoder, r.velocity_estimate, r.rotor_inertia, r.sat, r.act)
+        if plan is None and engine == "compiled":
+            raise ValueError(f"engine='compiled' cannot run run {i} of the batch: {why}")
+        plans.append(plan)
+        notes[i] = why
+    shape = (N, n + 1, 3)
+    theta, dtheta, taus = np.full(shape, np.nan), np.full(shape, np.nan), np.full(shape, np.nan)
+    saturated, tool = np.zeros(shape, dtype=bool), np.full(shape, np.nan)
+    diverged_at = np.full(N, np.nan)
+    diverged = np.zeros(N, dtype=bool)
+    paths = ["python"] * N
+    owed: list = []
+    compiled = [i for i in range(N) if plans[i] is not None]
+    python = [i for i in range(N) if plans[i] is None]
+    if compiled:
+        mod = plant.module()
+        rec = plant.run([plans[i].case for i in compiled], n, dt, full=False, tool_point=True, num_threads=threads)
+        for j, i in enumerate(compiled):
+            status = int(rec.status[j])
+            if status in (mod.ST_UNSUPPORTED, mod.ST_BAD_TORQUE):
+                if engine == "compiled" and status == mod.ST_UNSUPPORTED:
+                    raise ValueError(f"engine='compiled' cannot run run {i} of the batch: a thermal limit asked over "
+                                     f"another interval than its sample")
+                python.append(i)
+                notes[i] = "the compiled plant handed the run back"
+                continue
+            owed += plant.finish(plans[i].case, rec, j)
+            theta[i], dtheta[i], taus[i] = rec.theta[j], rec.dtheta[j], rec.tau[j]
+            saturated[i], tool[i] = rec.saturated[j], rec.tool_point[j]
+            paths[i], notes[i] = "compiled", "the compiled plant (phantom_pin.fast.plant)"
+            if status == mod.ST_DIVERGED:
+                k = int(rec.info[j, 1])
+                diverged[i], diverged_at[i] = True, rec.info[j, 0]
+                for a in (theta, dtheta, taus, tool):
+                    a[i, k + 1:] = np.nan
+    caught: list = []
+    for i in sorted(python):
+        r = runs[i]
+        with warnings.catch_warnings(record=True) as w:
+            warnings.simplefilter("always")
+            try:
+                out = _python_run(r.model, r.theta0, r.dtheta0, n, dt, r.method, r.zero_order_hold, r.substeps,
+                                  r.stiction, r.mode, r.stop, r.torque, r.force, r.sat, r.act, r.therm, r.encoder,
+                                  r.velocity_estimate, r.rotor_inertia)
+            except SimulationDiverged as e:
+                found = re.search(r"at t = (\S+) s", str(e))
+                diverged[i], diverged_at[i] = True, float(found.group(1)) if found else np.inf
+                out = None
+        caught += [(str(x.message), x.category) for x in w]
+        paths[i] = "python"
+        if out is not None:
+            theta[i], dtheta[i], taus[i], saturated[i] = out[0], out[1], out[2], out[4]
+            tp = r.model.fast.tool_point
+            tool[i] = [tp(x) for x in out[0]]
+    # the warnings, summed up over the batch (simulate's, one per kind)
+    sat_runs = [i for i in range(N) if runs[i].sat is not None and saturated[i].any()]
+    if sat_runs:
+        warnings.warn(f"motor torque saturated in {len(sat_runs)} of {N} runs (first: run {sat_runs[0]}; recorded "
+                      f"in result.saturated)", SaturationWarning, stacklevel=2)
+    ctrl = owed + caught
+    if ctrl:
+        warnings.warn(f"the runs' controllers warned {len(ctrl)} times, first: {ctrl[0][0]}", ctrl[0][1],
+                      stacklevel=2)
+    left = [i for i in range(N) if runs[i].stop is None and runs[i].model.limits != "ignore" and not diverged[i]
+            and not np.all(runs[i].model.within_limits(theta[i]))]
+    if left:
+        warnings.warn(f"simulated trajectories leave the joint limits in {len(left)} of {N} runs (first: run "
+                      f"{left[0]}; joint stops are off: stops=False)", JointLimitWarning, stacklevel=2)
+    fast_runs = []
+    for i in range(N):
+        r = runs[i]
+        if r.mode and not diverged[i]:
+            fm = r.model.friction_model
+            limit = fm.smooth_dissipative_speed if r.mode == 2 else fm.dissipative_speed
+            if np.any(np.abs(dtheta[i]) > limit):
+                fast_runs.append(i)
+    if fast_runs:
+        warnings.warn(f"joint speed outside the range where the identified friction is dissipative in "
+                      f"{len(fast_runs)} of {N} runs (first: run {fast_runs[0]}; docs/friction.md)", FrictionWarning,
+                      stacklevel=2)
+    return BatchResult(dt * np.arange(n + 1), theta, dtheta, taus, saturated, tool, diverged, diverged_at,
+                       tuple(paths), tuple(notes))
 
 
 def energy(model: PhantomModel, theta, dtheta, rotor_inertia: bool = False,

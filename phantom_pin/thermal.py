@@ -432,6 +432,36 @@ class ThermalLimit:
         self.hottest = np.maximum(getattr(self, "hottest", self.winding_temperature), self.winding_temperature)
         return b
 
+    def compiled_limit(self, dt: float, sampled: bool):
+        """This limit as the compiled plant runs it (phantom_pin.fast.plant.thermal_limit: the coefficients of one
+        sample of :attr:`dt`, the network's and the limit's state, written back at the end of the run), or why not: it
+        must be asked at the samples only (``sampled``) of a run whose period ``dt`` [s] is its own :attr:`dt` (the
+        Python path integrates any time between calls)."""
+        from .fast import plant
+
+        if not sampled:
+            return ("the thermal limit heats over the time between the calls: compiled only when it is asked at the "
+                    "samples (zero_order_hold=True)")
+        if not abs(float(dt) - self.dt) <= 1e-10 * self.dt:
+            return f"the thermal limit's dt = {self.dt:g} s is not the run's dt = {dt:g} s"
+        net = self.network
+        coefficients = net._coefficients(self.dt)
+        decay = math.exp(-self.dt / self.approach_time)
+        hottest = getattr(self, "hottest", None)
+        state = {"tw": list(net._tw), "th": list(net._th), "t_last": getattr(self, "_t_last", None),
+                 "applied": getattr(self, "_applied", None), "hottest": hottest}
+        return plant.thermal_limit(coefficients, net._r0, net._r1, decay, self._rise_max, net.ambient, self.dt,
+                                   self._peak, self._amp_list, state, self._from_compiled, owner=self)
+
+    def _from_compiled(self, state: dict) -> None:
+        """The compiled run's final state written back (as :meth:`allowed` would have left it)."""
+        self.network._tw, self.network._th = list(state["tw"]), list(state["th"])
+        if state["t_last"] is not None:
+            self._t_last, self._applied = state["t_last"], state["applied"]
+            self._decay, self._decay_dt = math.exp(-self.dt / self.approach_time), self.dt
+        if state["hottest"] is not None:
+            self.hottest = state["hottest"]
+
     def note(self) -> str:
         """The saturation warning's words on the windings: the hottest so far and the present temperatures."""
         return (f"windings up to {getattr(self, 'hottest', self.winding_temperature).round(2).tolist()} degC (windings "
