@@ -342,6 +342,7 @@ class _Prepared:
     act: Actuation
     therm: ThermalLimit | None
     sat: Saturation | None
+    friction_law: Callable | None = None
 
 
 def _prepare(model, theta0, dtheta0, duration, dt, tau, friction, method, zero_order_hold, stops, motor_limit,
@@ -411,7 +412,7 @@ def _prepare(model, theta0, dtheta0, duration, dt, tau, friction, method, zero_o
         raise ArgumentTypeError(f"motor_limit must be one of {LIMITS}, a torque limit object (a method allowed(t, "
                         f"command)) or None, got {type(motor_limit).__name__}") from None
     return _Prepared(model, theta0, dtheta0, n, dt, method, bool(zero_order_hold), int(substeps), stiction, mode, stop,
-                     tau, torque, tool_force, force, encoder, velocity_estimate, rotor_inertia, act, therm, sat)
+                     tau, torque, tool_force, force, encoder, velocity_estimate, rotor_inertia, act, therm, sat, law)
 
 
 def _run(r: _Prepared, engine: str):
@@ -423,7 +424,7 @@ def _run(r: _Prepared, engine: str):
     velocity_estimate, rotor_inertia, act, therm, sat = r.velocity_estimate, r.rotor_inertia, r.act, r.therm, r.sat
     plan, why = (None, "engine='python'") if engine == "python" else _compiled_plan(
         model, theta0, dtheta0, n, dt, method, zero_order_hold, substeps, stiction, mode, stop, tau, tool_force,
-        encoder, velocity_estimate, rotor_inertia, sat, act)
+        encoder, velocity_estimate, rotor_inertia, sat, act, r.friction_law)
     if plan is None and engine == "compiled":
         raise ValueError(f"engine='compiled' cannot run this simulation: {why}")
     out, owed = None, []
@@ -437,7 +438,7 @@ def _run(r: _Prepared, engine: str):
             why, out = out[0], None
     if out is None:
         out = _python_run(model, theta0, dtheta0, n, dt, method, zero_order_hold, substeps, stiction, mode, stop,
-                          torque, force, sat, act, therm, encoder, velocity_estimate, rotor_inertia)
+                          torque, force, sat, act, therm, encoder, velocity_estimate, rotor_inertia, r.friction_law)
         path = "python"
     else:
         path = "compiled"
@@ -465,8 +466,11 @@ def _stateful_owners(law: plant.Law) -> list:
 
 
 def _compiled_plan(model, theta0, dtheta0, n, dt, method, zero_order_hold, substeps, stiction, mode, stop, tau,
-                   tool_force, encoder, velocity_estimate, rotor_inertia, sat, act) -> tuple[_Plan | None, str]:
+                   tool_force, encoder, velocity_estimate, rotor_inertia, sat, act,
+                   friction_law=None) -> tuple[_Plan | None, str]:
     """The run as numbers for the compiled plant (phantom_pin.fast.plant.Case), or (None, why not)."""
+    if friction_law is not None:
+        return None, "friction is a Python function tau_f(theta, dtheta): the Python path calls it"
     try:
         constants = model.backend.compiled_constants()
     except ValueError as e:
@@ -551,7 +555,7 @@ def _compiled_run(plan: _Plan, n: int, dt: float):
 
 
 def _python_run(model, theta0, dtheta0, n, dt, method, zero_order_hold, substeps, stiction, mode, stop, torque,
-                force, sat, act, therm, encoder, velocity_estimate, rotor_inertia) -> tuple:
+                force, sat, act, therm, encoder, velocity_estimate, rotor_inertia, law=None) -> tuple:
     """The Python path of :func:`simulate` (the reference the compiled plant is held to): its records."""
     fast = model.fast
     lim = np.array(model.theta_limits)
@@ -795,7 +799,7 @@ def simulate_batch(model, theta0, dtheta0, duration: float, dt: float, tau=None,
     for i, r in enumerate(runs):
         plan, why = (None, "engine='python'") if engine == "python" else _compiled_plan(
             r.model, r.theta0, r.dtheta0, n, dt, r.method, r.zero_order_hold, r.substeps, r.stiction, r.mode,
-            r.stop, r.tau, r.tool_force, r.encoder, r.velocity_estimate, r.rotor_inertia, r.sat, r.act)
+            r.stop, r.tau, r.tool_force, r.encoder, r.velocity_estimate, r.rotor_inertia, r.sat, r.act, r.friction_law)
         if plan is None and engine == "compiled":
             raise ValueError(f"engine='compiled' cannot run run {i} of the batch: {why}")
         plans.append(plan)
@@ -838,7 +842,7 @@ def simulate_batch(model, theta0, dtheta0, duration: float, dt: float, tau=None,
             try:
                 out = _python_run(r.model, r.theta0, r.dtheta0, n, dt, r.method, r.zero_order_hold, r.substeps,
                                   r.stiction, r.mode, r.stop, r.torque, r.force, r.sat, r.act, r.therm, r.encoder,
-                                  r.velocity_estimate, r.rotor_inertia)
+                                  r.velocity_estimate, r.rotor_inertia, r.friction_law)
             except SimulationDiverged as e:
                 found = re.search(r"at t = (\S+) s", str(e))
                 diverged[i], diverged_at[i] = True, float(found.group(1)) if found else np.inf

@@ -260,17 +260,22 @@ def test_computation_delay_in_the_plant(model):
     before that; called off the grid or out of order it refuses."""
     theta0 = np.array([0.1, 0.2, 0.3])
     law = GravityCompensation(model) + Spring(model, model.tool_point(theta0) + [0.005, 0.0, 0.0], 300.0, 2.0)
-    delayed = ComputationDelay(law, 2, 1e-3)
-    r = simulate(model, theta0, [0.05, 0.0, 0.0], 0.05, 1e-3, tau=delayed, zero_order_hold=True,
-                 velocity_estimate="backward_difference", encoder=True)
-    assert not r.saturated.any()
-    direct = np.array([law(t, a, b) for t, a, b in zip(r.times, r.theta_measured, r.dtheta_measured)])
-    assert np.array_equal(r.tau_command[2:], direct[:-2]) and np.array_equal(r.tau_command[:2], direct[[0, 0]])
-    with pytest.raises(ValueError, match="sampled"):
-        delayed(0.0005, np.zeros(3), np.zeros(3))
-    delayed(0.0, np.zeros(3), np.zeros(3))
-    with pytest.raises(ValueError, match="in order"):
-        delayed(0.002, np.zeros(3), np.zeros(3))
+    for engine in ("python", "compiled"):
+        delayed = ComputationDelay(law, 2, 1e-3)
+        r = simulate(model, theta0, [0.05, 0.0, 0.0], 0.05, 1e-3, tau=delayed, zero_order_hold=True,
+                     velocity_estimate="backward_difference", encoder=True, engine=engine)
+        assert not r.saturated.any() and r.path == engine
+        direct = np.array([law(t, a, b) for t, a, b in zip(r.times, r.theta_measured, r.dtheta_measured)])
+        # the Python path calls the law itself: bit for bit; the compiled plant computes J_p^T F with its own
+        # sums (not numpy's): the same to rounding of the 0.4 N m torques (1e-15 N m, ~5 ulp)
+        tol = 0.0 if engine == "python" else 1e-15
+        assert np.allclose(r.tau_command[2:], direct[:-2], rtol=0, atol=tol)
+        assert np.allclose(r.tau_command[:2], direct[[0, 0]], rtol=0, atol=tol)
+        with pytest.raises(ValueError, match="sampled"):
+            delayed(0.0005, np.zeros(3), np.zeros(3))
+        delayed(0.0, np.zeros(3), np.zeros(3))
+        with pytest.raises(ValueError, match="in order"):
+            delayed(0.002, np.zeros(3), np.zeros(3))
 
 
 def test_zwidth_is_the_criterion_on_a_grid(model):
