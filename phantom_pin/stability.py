@@ -27,9 +27,12 @@ if no grid point is stable, inf if 200 kN/m is). The bisection relies on the ver
 those two grid points; :func:`stiffness_scan` returns the grid's verdicts so that this can be checked, and
 tests/test_stability.py checks it. :func:`zwidth`: the stable (K, B) pairs by the same criterion.
 
-Everything is built on :func:`run_case`, whose inputs and outputs are plain numbers and arrays, so that a
-compiled batch of plants can replace it (issue 24). Cost: one case is one second of simulated time at 1 kHz
-(0.1-0.2 s of wall-clock time on the package's plant today); max_stable_stiffness runs about 30 cases.
+Everything is built on :func:`run_case`, whose inputs and outputs are plain numbers and arrays; many cases run
+as one batch of plants (:func:`run_cases`, phantom_pin.simulation.simulate_batch: the compiled plant of
+phantom_pin.fast.plant when numba is installed, each case simulate's own run). Cost: one case is one second of
+simulated time at 1 kHz, about 1-2 ms compiled (0.1-0.3 s on the Python path); max_stable_stiffness runs about 30
+cases (its 25-point grid as one batch, then the bisection one case at a time), zwidth one batch of all its pairs
+(docs/performance.md).
 """
 
 from __future__ import annotations
@@ -45,10 +48,9 @@ from phantom_description.checks import as_bool, as_nonnegative_float, as_positiv
 from phantom_description.errors import ArgumentError, ArgumentTypeError
 
 from .control import ComputationDelay, GravityCompensation, VirtualWall
-from .errors import SimulationDiverged
 from .friction import Stiction
 from .model import PhantomModel
-from .simulation import simulate
+from .simulation import MAX_BATCH_SAMPLES, simulate_batch
 from .stability_theory import check_delay, check_friction, wall_axis
 
 __all__ = [
@@ -57,6 +59,7 @@ __all__ = [
     "stiffness_scan",
     "StiffnessScan",
     "run_case",
+    "run_cases",
     "criterion",
     "CaseVerdict",
     "stiffness_grid",
@@ -142,44 +145,73 @@ def _check_conditions(impact_speed, push_force, damping, dt, delay, friction, en
 def run_case(model: PhantomModel, theta, direction, stiffness: float, damping: float = 0.0, delay: int = 0,
              friction="smooth", encoder: bool = True, push_force: float = 2.0, impact_speed: float = 0.1,
              dt: float = 1e-3, *, plant: PhantomModel | None = None, method: str | None = None,
-             substeps: int | None = None) -> CaseVerdict:
+             substeps: int | None = None, engine: str = "auto") -> CaseVerdict:
     """One case of the module docstring's set-up with wall stiffness K [N/m] and damping B [N s/m]: the verdict.
 
     ``model`` is the controller's model and, unless ``plant`` is given (a plant that is not the model, e.g.
     phantom_pin.perturbation.load_perturbed), the plant too. theta (3,) [rad] within the limits; ``direction``
-    (3,) unit, in {s}. The single case every other function of this module is built on. ``method`` and
-    ``substeps`` of the plant's integration (phantom_pin.simulation.simulate): by default RK4 with one step per
-    sample, or with a Stiction Moreau's midpoint scheme with :data:`STICTION_SUBSTEPS` (semi-implicit Euler would
-    move the held torque's effect half a step earlier and hide most of the zero-order hold's destabilising lag).
+    (3,) unit, in {s}. The single case every other function of this module is built on (they run many at once:
+    :func:`run_cases`). ``method`` and ``substeps`` of the plant's integration (phantom_pin.simulation.simulate): by
+    default RK4 with one step per sample, or with a Stiction Moreau's midpoint scheme with :data:`STICTION_SUBSTEPS`
+    (semi-implicit Euler would move the held torque's effect half a step earlier and hide most of the zero-order
+    hold's destabilising lag). ``engine``: simulate's (the compiled plant, or ``"python"`` the reference path).
     """
+    return run_cases(model, theta, direction, [(stiffness, damping)], delay, friction, encoder, push_force,
+                     impact_speed, dt, plant=plant, method=method, substeps=substeps, engine=engine)[0]
+
+
+def run_cases(model: PhantomModel, theta, direction, walls, delay: int = 0, friction="smooth", encoder: bool = True,
+              push_force: float = 2.0, impact_speed: float = 0.1, dt: float = 1e-3, *,
+              plant: PhantomModel | None = None, method: str | None = None, substeps: int | None = None,
+              engine: str = "auto", num_threads: int = 1) -> list[CaseVerdict]:
+    """:func:`run_case` for every wall (K [N/m], B [N s/m]) of ``walls`` (a sequence of pairs), the other conditions
+    shared: the verdicts in order. The cases run as batches of phantom_pin.simulation.simulate_batch (each at most
+    MAX_BATCH_SAMPLES samples; the compiled plant, ``num_threads`` threads), every case simulate's own run."""
     axis = wall_axis(model, theta, direction)
-    K = as_nonnegative_float(stiffness, "stiffness", unit="N/m")
-    v, F, B, T, d, friction, encoder = _check_conditions(impact_speed, push_force, damping, dt, delay, friction,
+    pairs = [(as_nonnegative_float(K, "stiffness", unit="N/m"), as_nonnegative_float(B, "damping", unit="N s/m"))
+             for K, B in _as_pairs(walls)]
+    v, F, _, T, d, friction, encoder = _check_conditions(impact_speed, push_force, 0.0, dt, delay, friction,
                                                          encoder)
     pl = model if plant is None else plant
     if not isinstance(pl, PhantomModel):
         raise ArgumentTypeError(f"plant must be a PhantomModel or None, got {type(pl).__name__}")
     n, p0 = axis.normal, axis.point
-    law = GravityCompensation(model) + VirtualWall(model, p0, n, K, B)
-    if d:
-        law = ComputationDelay(law, d, T)
     dtheta0 = np.linalg.solve(axis.jacobian, -v * n)
     if method is None:
         method = "moreau_midpoint" if isinstance(friction, Stiction) else "rk4"
     if substeps is None:
         substeps = STICTION_SUBSTEPS if isinstance(friction, Stiction) else 1
     steps = int(round(RUN_TIME / T))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # saturation and friction-range warnings are results here, not news
-        try:
-            res = simulate(pl, axis.theta, dtheta0, steps * T, T, tau=law, friction=friction, method=method,
-                           zero_order_hold=True, encoder=encoder, velocity_estimate="backward_difference",
-                           tool_force=-F * n, substeps=substeps)
-        except SimulationDiverged:
-            return CaseVerdict(False, False, math.nan, math.nan, math.nan, math.nan, math.nan, True)
-    tool = pl.fast.tool_point
-    depth = np.array([-float((tool(th) - p0) @ n) for th in res.theta])
-    return criterion(res.times, depth, float(np.mean(np.any(res.saturated, axis=1))))
+    per_batch = max(1, MAX_BATCH_SAMPLES // (steps + 1))
+    out: list[CaseVerdict] = []
+    for start in range(0, len(pairs), per_batch):
+        chunk = pairs[start:start + per_batch]
+        laws = []
+        for K, B in chunk:  # one controller per case: a delay holds a state
+            law = GravityCompensation(model) + VirtualWall(model, p0, n, K, B)
+            laws.append(ComputationDelay(law, d, T) if d else law)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # saturation and friction-range warnings are results here, not news
+            res = simulate_batch(pl, axis.theta, dtheta0, steps * T, T, tau=laws, friction=friction, method=method,
+                                 zero_order_hold=True, encoder=encoder, velocity_estimate="backward_difference",
+                                 tool_force=-F * n, substeps=substeps, engine=engine, num_threads=num_threads)
+        depth = -((res.tool_point - p0) @ n)  # (runs, n + 1): the true penetration at the samples
+        for i in range(len(chunk)):
+            if res.diverged[i]:
+                out.append(CaseVerdict(False, False, math.nan, math.nan, math.nan, math.nan, math.nan, True))
+            else:
+                out.append(criterion(res.times, depth[i], float(np.mean(np.any(res.saturated[i], axis=1)))))
+    return out
+
+
+def _as_pairs(walls) -> list:
+    try:
+        pairs = [tuple(w) for w in walls]
+    except TypeError:
+        raise ArgumentTypeError(f"walls must be a sequence of (stiffness, damping) pairs, got {walls!r}") from None
+    if not pairs or any(len(w) != 2 for w in pairs):
+        raise ArgumentError(f"walls must be a non-empty sequence of (stiffness, damping) pairs, got {walls!r}")
+    return pairs
 
 
 def stiffness_grid() -> np.ndarray:
@@ -218,12 +250,12 @@ def stiffness_scan(model: PhantomModel, theta, direction, *, impact_speed: float
     wall_axis(model, theta, direction)  # argument errors before any simulation
     _check_conditions(impact_speed, push_force, damping, dt, delay, friction, encoder)
 
-    def case(K):
-        return run_case(model, theta, direction, K, damping, delay, friction, encoder, push_force, impact_speed, dt,
-                        plant=plant)
+    def cases(Ks):
+        return run_cases(model, theta, direction, [(K, damping) for K in Ks], delay, friction, encoder, push_force,
+                         impact_speed, dt, plant=plant)
 
     grid = stiffness_grid()
-    verdicts = tuple(case(float(K)) for K in grid)
+    verdicts = tuple(cases([float(K) for K in grid]))  # one batch of plants
     stable = [v.stable for v in verdicts]
     if stable[-1]:
         return StiffnessScan(grid, verdicts, (), None, math.inf)
@@ -234,7 +266,7 @@ def stiffness_scan(model: PhantomModel, theta, direction, *, impact_speed: float
     steps = []
     while hi / lo > 1.0 + BISECTION_TOLERANCE:
         mid = math.sqrt(lo * hi)
-        v = case(mid)
+        v = cases([mid])[0]  # the bisection is sequential: one case at a time
         steps.append((mid, v))
         lo, hi = (mid, hi) if v.stable else (lo, mid)
     return StiffnessScan(grid, verdicts, tuple(steps), (lo, hi), lo)
@@ -270,12 +302,10 @@ def zwidth(model: PhantomModel, theta, direction, stiffness, damping, **conditio
     wall_axis(model, theta, direction)
     _check_conditions(cond["impact_speed"], cond["push_force"], 0.0, cond["dt"], cond["delay"], cond["friction"],
                       cond["encoder"])
-    out = np.zeros((Ks.size, Bs.size), dtype=bool)
-    for i, K in enumerate(Ks):
-        for j, B in enumerate(Bs):
-            out[i, j] = run_case(model, theta, direction, float(K), float(B), cond["delay"], cond["friction"],
-                                 cond["encoder"], cond["push_force"], cond["impact_speed"], cond["dt"]).stable
-    return out
+    walls = [(float(K), float(B)) for K in Ks for B in Bs]  # one batch of plants (row-major: K, then B)
+    verdicts = run_cases(model, theta, direction, walls, cond["delay"], cond["friction"], cond["encoder"],
+                         cond["push_force"], cond["impact_speed"], cond["dt"])
+    return np.array([v.stable for v in verdicts], dtype=bool).reshape(Ks.size, Bs.size)
 
 
 def _as_values(x, name: str, unit: str) -> np.ndarray:

@@ -1252,9 +1252,9 @@ def run_plants(cases, n, dt, ci, cf, x0, nd, npar, nst, ref, ps, theta, dtheta, 
 
 for _name in ("_max0", "_dot3", "_tool_jacobian_sc", "_tool_jacobian", "_jt", "_jv", "_stops", "_thermal_bound", "_thermal_advance",
               "_thermal_allowed", "_saturate", "_clip", "_seen", "_finite6"):
-    globals()[_name] = _jit(globals()[_name], inline="always")
+    globals()[_name] = _jit(globals()[_name])
 for _name in ("_deriv", "_law"):  # the hot path (a call passes every array argument: ~0.1 us a stage)
-    globals()[_name] = _jit(globals()[_name], inline="always")
+    globals()[_name] = _jit(globals()[_name])
 for _name in ("_impulse", "_command", "_run_plant"):  # called from several places: not inlined
     globals()[_name] = _jit(globals()[_name])
 #: The compiled plant (phantom_pin.fast.plant).
