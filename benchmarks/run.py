@@ -2,7 +2,7 @@
 
     python -m benchmarks            full run (1e6 states for the batches; a few minutes)
     python -m benchmarks --quick    smoke run (small sizes, one repeat; what CI runs; times meaningless)
-    python -m benchmarks --only per-call,batch,start-up,haptic-step,teleoperation   a subset of the groups
+    python -m benchmarks --only per-call,batch,start-up,haptic-step,plant,teleoperation   a subset of the groups
 
 Per item it prints the project's time, the baseline's time (same process, or fresh processes for the start-up
 items), the ratio project / baseline and the goal on that ratio. Every time is the minimum over interleaved
@@ -303,6 +303,77 @@ def haptic_step(quick: bool) -> list[Item]:
     return items
 
 
+# -- the plant against MuJoCo (issue 24) ---------------------------------------------------------------------------
+
+
+def plant(quick: bool) -> list[Item]:
+    """The package's plant against MuJoCo stepping the committed MJCF, both on one thread, per simulated step.
+
+    MuJoCo: mujoco.rollout of mjcf/phantom_premium_1_5.xml from its keyframe "home" with zero controls, the same
+    number of steps at the MJCF's dt (1 ms). The package: simulate of 5 s at 1 ms, gravity compensation plus a
+    wall (2 kN/m, 5 N s/m) pushed 2 mm into, smooth friction, the stops, the peak limit, RK4, zero-order hold
+    (goal: >= 2x MuJoCo's steps per second, ratio <= 1/2); zwidth on a 20 x 20 grid counted as grid points x 1000
+    steps (goal >= 5x MuJoCo's per thread, ratio <= 1/5). For reference (no goal): the same run with the controller
+    at every RK4 stage, and on the Python path (one repeat: it is slow)."""
+    import warnings
+
+    import mujoco
+    from mujoco import rollout
+
+    import phantom_pin.stability as stab
+    from phantom_pin.control import GravityCompensation, VirtualWall
+    from phantom_pin.model import load
+    from phantom_pin.simulation import simulate
+
+    root = Path(__file__).resolve().parents[1]
+    mj = mujoco.MjModel.from_xml_path(str(root / "mjcf" / "phantom_premium_1_5.xml"))
+    data = mujoco.MjData(mj)
+    mujoco.mj_resetDataKeyframe(mj, data, mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_KEY, "home"))
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state0 = np.empty(mujoco.mj_stateSize(mj, spec))
+    mujoco.mj_getState(mj, data, state0, spec)
+    dt = float(mj.opt.timestep)
+    duration = 0.5 if quick else 5.0
+    steps = int(round(duration / dt))
+    controls = np.zeros((1, steps, mj.nu))
+    out_state = np.empty((1, steps, state0.size))
+
+    model = load()
+    th0 = np.array([0.0, 0.3, 0.15])
+    up = np.array([0.0, 1.0, 0.0])
+    wall = GravityCompensation(model) + VirtualWall(model, model.tool_point(th0) + 0.002 * up, up, 2000.0, 5.0)
+    run = dict(tau=wall, friction="smooth", stops=True, motor_limit="peak", method="rk4")
+    grid = 4 if quick else 20
+    axis = stab.wall_axis(model, np.zeros(3), up)
+    Ks, Bs = np.geomspace(500.0, 50e3, grid), np.linspace(0.0, 10.0, grid)
+    warnings.simplefilter("ignore")
+    fns = {
+        "mujoco": lambda: rollout.rollout(mj, data, state0, controls, state=out_state),
+        "zoh": lambda: simulate(model, th0, np.zeros(3), duration, dt, zero_order_hold=True, **run),
+        "stages": lambda: simulate(model, th0, np.zeros(3), duration, dt, zero_order_hold=False, **run),
+    }
+    path = simulate(model, th0, np.zeros(3), dt, dt, zero_order_hold=True, **run).path
+    t = {k: v / steps for k, v in interleaved_min(fns, number=1, repeats=1 if quick else 9).items()}
+    z = interleaved_min({"mujoco": fns["mujoco"], "zwidth": lambda: stab.zwidth(model, np.zeros(3), axis.normal, Ks,
+                                                                                   Bs)},
+                        number=1, repeats=1 if quick else 5)
+    z_step = z["zwidth"] / (grid * grid * int(round(stab.RUN_TIME / dt)))
+    t0 = time.perf_counter()
+    simulate(model, th0, np.zeros(3), duration, dt, zero_order_hold=True, engine="python", **run)
+    python = (time.perf_counter() - t0) / steps
+    base = "mujoco.rollout of the MJCF, 1 thread"
+    return [
+        Item("plant", f"simulate {duration:g} s, gravity + wall, RK4, zero-order hold ({path})", t["zoh"],
+             t["mujoco"], 1 / 2, "us/step", base),
+        Item("plant", f"the same, the controller at every RK4 stage ({path})", t["stages"], t["mujoco"],
+             float("inf"), "us/step", base),
+        Item("plant", f"zwidth {grid} x {grid}, per grid point x 1000 steps, 1 thread", z_step, z["mujoco"] / steps,
+             1 / 5, "us/step", base),
+        Item("plant", "simulate on the Python path (engine='python', the reference; 1 repeat)", python, t["mujoco"],
+             float("inf"), "us/step", base),
+    ]
+
+
 # -- the teleoperation loop (issue 25): its cost by part -----------------------------------------------------------
 
 
@@ -388,8 +459,8 @@ def teleoperation(quick: bool) -> list[Item]:
 
 
 GROUPS = {"per-call": per_call, "batch": batch, "start-up": start_up, "haptic-step": haptic_step,
-          "teleoperation": teleoperation}
-_SCALE = {"us/call": 1e6, "us/sample": 1e6, "ns/state": 1e9, "ms": 1e3}
+          "plant": plant, "teleoperation": teleoperation}
+_SCALE = {"us/call": 1e6, "us/sample": 1e6, "ns/state": 1e9, "ms": 1e3, "us/step": 1e6}
 
 
 def machine() -> str:
