@@ -473,8 +473,8 @@ def _compiled_plan(model, theta0, dtheta0, n, dt, method, zero_order_hold, subst
         return None, "friction is a Python function tau_f(theta, dtheta): the Python path calls it"
     try:
         constants = model.backend.compiled_constants()
-    except ValueError as e:
-        return None, f"the model's backend does not compile: {e}"
+    except ValueError as e:  # its text: "this model's backend does not compile: why"
+        return None, str(e)
     if callable(tool_force):
         return None, "tool_force is a function F(t, theta, dtheta): the Python path calls it"
     if tau is None:

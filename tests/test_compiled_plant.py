@@ -2,10 +2,11 @@
 warnings and the controllers' written-back state, on the benchmark's run and on a run of each feature; and the
 batch form (simulate_batch) and the stability studies built on it.
 
-Tolerance: 1e-9 rad on theta (the issue's figure). The two paths compute the same operations except where the Python
-path calls numpy (3 x 3 products, dot products, tanh), so they differ by round-off, 1e-16 per step, grown by the
-dynamics over the run; measured: 0 to 1e-13 rad on every run here (docs/performance.md). Event-driven paths are
-the exception the test names: a stick-slip run's stick/slip switch at |dtheta| <= stick_speed can flip on round-off.
+Tolerance: 1e-12 rad on theta (the issue asks 1e-9). The two paths compute the same operations except where the
+Python path calls numpy (3 x 3 products, dot products, tanh), so they differ by round-off, grown by the dynamics
+over the run; measured: 0 to 3.3e-16 rad on every run here (docs/performance.md). The exceptions, named where they
+are tested: an event that round-off can flip (stick-slip's switch at |dtheta| <= stick_speed, a clip at the
+limit) and an unstable run, which amplifies round-off like any other difference.
 """
 
 from __future__ import annotations
@@ -33,7 +34,9 @@ from phantom_pin.thermal import ThermalLimit
 
 pytest.importorskip("numba")
 
-TOL = 1e-9  # rad, the issue's agreement figure (measured 0 to 1e-13: round-off only)
+# rad: the issue asks 1e-9; measured 0 to 3.3e-16 on every run here (round-off only), so 1e-12 leaves room for
+# another CPU's or compiler's contraction of a * b + c into one rounding while any real difference would show
+TOL = 1e-12
 TH0 = np.array([0.0, 0.3, 0.15])
 UP = np.array([0.0, 1.0, 0.0])
 
@@ -186,7 +189,7 @@ def test_warnings_of_the_plant_are_the_same(model):
     """Stops off (the joint-limit warning at the same time), a fast run (friction's dissipative range)."""
     lo = np.array(model.theta_limits)[1, 0]
     out = both(model, [0.0, lo + 0.02, 0.3], [0.0, -40.0, 0.0], 0.05, 1e-3, stops=False, friction=True)
-    agree(out, tol=1e-8)  # 40 rad/s: the same round-off grows to ~1e-12 rad; tolerance still the issue's order
+    agree(out)
     cats = {cat for cat, _ in out["compiled"][1]}
     assert JointLimitWarning in cats and FrictionWarning in cats
 
