@@ -804,6 +804,13 @@ def simulate_batch(model, theta0, dtheta0, duration: float, dt: float, tau=None,
             raise ValueError(f"engine='compiled' cannot run run {i} of the batch: {why}")
         plans.append(plan)
         notes[i] = why
+    owner_run: dict[int, int] = {}  # a controller with a state carries one run's state: it cannot be in two
+    for i, plan in enumerate(plans):
+        for x in [] if plan is None else _stateful_owners(plan.case.law):
+            j = owner_run.setdefault(id(x), i)
+            if j != i:
+                raise ValueError(f"runs {j} and {i} share one {type(x).__name__} (a controller with a state): give "
+                                 f"one per run, a list of N different controllers")
     shape = (N, n + 1, 3)
     theta, dtheta, taus = np.full(shape, np.nan), np.full(shape, np.nan), np.full(shape, np.nan)
     saturated, tool = np.zeros(shape, dtype=bool), np.full(shape, np.nan)

@@ -256,6 +256,9 @@ def test_batch_bounds_and_bad_input(model):
     shared = ComputationDelay(GravityCompensation(model), 1, 1e-3)
     with pytest.raises(ValueError, match="one per run"):
         simulate_batch(model, np.tile(TH0, (2, 1)), np.zeros(3), 0.01, 1e-3, tau=shared, zero_order_hold=True)
+    with pytest.raises(ValueError, match="share one ComputationDelay"):
+        simulate_batch(model, np.tile(TH0, (2, 1)), np.zeros(3), 0.01, 1e-3, tau=[shared, shared],
+                       zero_order_hold=True)
     with pytest.raises(ValueError, match="num_threads"):
         simulate_batch(model, TH0, np.zeros(3), 0.01, 1e-3, num_threads=0)
     with pytest.raises(ValueError, match="dt"):
