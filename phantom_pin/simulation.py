@@ -46,6 +46,11 @@ Energy bookkeeping (:class:`SimulationResult`): the works of the motors, of the 
 arm, the energy friction took out, and the stops' dissipation are integrated alongside the state (same stages,
 same weights), so E(t) + V_stop(t) - E(0) - V_stop(0) = W_motor + W_tool - D_friction - D_stop closes to the
 integrator's error (tests/test_plant.py).
+
+Two paths run this plant (``simulate(engine=...)``): the compiled plant (phantom_pin.fast.plant: one numba loop for
+the run, the built-in controllers of phantom_pin.control included) and the Python path of this module, the reference
+it is held to (tests/test_compiled_plant.py); :func:`simulate_batch` runs many plants in one call
+(docs/performance.md).
 """
 
 from __future__ import annotations
@@ -287,8 +292,9 @@ def simulate(model: PhantomModel, theta0, dtheta0, duration: float, dt: float, t
     everything in the run is representable there: the model's backend compiles, ``tau`` is None, a constant or a
     built-in controller of phantom_pin.control (gravity and friction compensation, wall, spring, computed torque,
     their sums, MotorSaturation with the peak, continuous or thermal limit, ComputationDelay), ``tool_force`` is None
-    or constant and ``motor_limit`` is a string or None; anything else (a Python function as ``tau`` or
-    ``tool_force``, a limit object of your own) runs on the Python path, the reference. ``"python"`` forces it;
+    or constant, ``friction`` is not a function and ``motor_limit`` is a string or None; anything else (a Python
+    function as ``tau``, ``tool_force`` or ``friction``, a limit object of your own) runs on the Python path, the
+    reference (docs/performance.md). ``"python"`` forces it;
     ``"compiled"`` raises ValueError naming what is not representable. ``result.path`` says which ran and
     ``result.path_note`` why. Both give the same run to rounding (tests/test_compiled_plant.py); warnings are the
     same, given at the end of the run (a MotorSaturation's, due at its first clip, too, with the text it had then).
