@@ -292,3 +292,22 @@ def test_stability_studies_give_the_same_answers(model):
         # (up to 2.5e-6 m measured on 16-33 mm swings after 1 s): bounded at 0.1 mm, under 1 % of the swing
         tol = 1e-12 if r.stable else 1e-4
         assert np.allclose(v[2:6], r[2:6], rtol=0, atol=tol, equal_nan=True)
+
+
+def test_a_model_whose_backend_does_not_compile_runs_on_the_python_path(model, monkeypatch):
+    """Without the compiled backend (numba missing, PHANTOM_PIN_KERNELS=numpy, a URDF the closed form cannot
+    describe) "auto" runs the Python path and says why; "compiled" refuses with that reason; batches alike."""
+    def refuse():
+        raise ValueError("this model's backend does not compile: pinocchio (test)")
+
+    expected = simulate(model, TH0, np.zeros(3), 0.05, 1e-3, tau=GravityCompensation(model), friction="smooth")
+    assert expected.path == "compiled"
+    monkeypatch.setattr(model.backend, "compiled_constants", refuse)
+    r = simulate(model, TH0, np.zeros(3), 0.05, 1e-3, tau=GravityCompensation(model), friction="smooth")
+    assert r.path == "python" and "does not compile" in r.path_note
+    assert np.abs(r.theta - expected.theta).max() <= TOL
+    with pytest.raises(ValueError, match="engine='compiled' cannot run this simulation: this model's backend"):
+        simulate(model, TH0, np.zeros(3), 0.05, 1e-3, tau=GravityCompensation(model), engine="compiled")
+    b = simulate_batch(model, np.tile(TH0, (2, 1)), np.zeros(3), 0.05, 1e-3, tau=GravityCompensation(model),
+                       friction="smooth")
+    assert b.path == ("python", "python") and np.abs(b.theta[0] - expected.theta).max() <= TOL
