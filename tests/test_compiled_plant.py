@@ -4,7 +4,7 @@ batch form (simulate_batch) and the stability studies built on it.
 
 Tolerance: 1e-12 rad on theta (the issue asks 1e-9). The two paths compute the same operations except where the
 Python path calls numpy (3 x 3 products, dot products, tanh), so they differ by round-off, grown by the dynamics
-over the run; measured: 0 to 3.3e-16 rad on every run here (docs/performance.md). The exceptions, named where they
+over the run; measured: 0 to 2.1e-15 rad on every run here (docs/performance.md). The exceptions, named where they
 are tested: an event that round-off can flip (stick-slip's switch at |dtheta| <= stick_speed, a clip at the
 limit) and an unstable run, which amplifies round-off like any other difference.
 """
@@ -34,7 +34,7 @@ from phantom_pin.thermal import ThermalLimit
 
 pytest.importorskip("numba")
 
-# rad: the issue asks 1e-9; measured 0 to 3.3e-16 on every run here (round-off only), so 1e-12 leaves room for
+# rad: the issue asks 1e-9; measured 0 to 2.1e-15 on every run here (round-off only), so 1e-12 leaves room for
 # another CPU's or compiler's contraction of a * b + c into one rounding while any real difference would show
 TOL = 1e-12
 TH0 = np.array([0.0, 0.3, 0.15])
@@ -95,13 +95,18 @@ def test_the_benchmarks_run_agrees(model):
 @pytest.mark.parametrize("method", ["rk4", "semi_implicit_euler", "moreau_midpoint"])
 @pytest.mark.parametrize("zoh", [False, True])
 def test_each_method_with_and_without_the_hold(model, method, zoh):
-    """Every integrator, continuous-time law (the controller at every stage, two substeps) and sampled: a wall
-    and a spring with eq. (11)'s friction, fed forward and in the plant."""
+    """Every integrator, continuous-time law (the controller at every stage, two substeps) and sampled: a wall,
+    a spring, a computed torque on a moving reference (tabulated at each method's stage times) and eq. (11)'s
+    friction, fed forward (sgn outside a deadband, and tanh) and in the plant."""
     anchor = model.tool_point(TH0) + [0.004, -0.003, 0.002]
+
+    def ref(t):
+        return TH0 + 0.05 * np.sin(7 * t), 0.35 * np.cos(7 * t) * np.ones(3), -2.45 * np.sin(7 * t) * np.ones(3)
 
     def make():
         return (wall_law(model, 5000.0, 2.0) + Spring(model, anchor, 300.0, 1.0)
-                + FrictionCompensation(model, deadband=1e-3))
+                + FrictionCompensation(model, deadband=1e-3) + ComputedTorque(model, ref, 100.0, 10.0)
+                + FrictionCompensation(model, viscous="identified", coulomb_gain=0.5))
 
     agree(both(model, TH0, [0.2, -0.1, 0.3], 0.3, 1e-3, make=make, friction=True, method=method,
                zero_order_hold=zoh, substeps=2))
