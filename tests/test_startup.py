@@ -85,6 +85,6 @@ def test_benchmarks_smoke_run():
     rows = [line for line in r.stdout.splitlines() if line.startswith("| ") and not line.startswith("| group")]
     groups = {row.split("|")[1].strip() for row in rows}
     assert groups == {"per call", "batch", "start-up", "haptic step", "plant", "teleoperation"}
-    assert len(rows) == 18 + 9 + 3 + 7 + 6  # haptic step: 3 x (vs rnea, share of 1 ms) + the thermal limit
+    assert len(rows) == 18 + 9 + 3 + 7 + 4 + 6  # haptic step: 3 x (vs rnea, share of 1 ms) + the thermal limit; plant: 4
     assert "goals met" in r.stdout
     assert all(" us/call " in row for row in rows if row.startswith("| per call"))
