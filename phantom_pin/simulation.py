@@ -737,7 +737,8 @@ def simulate_batch(model, theta0, dtheta0, duration: float, dt: float, tau=None,
                    encoder: bool = False, velocity_estimate: str = "exact", rotor_inertia: bool = False,
                    substeps=1, actuation: Actuation | None = None, num_threads: int = 1,
                    engine: str = "auto") -> BatchResult:
-    """N runs of :func:`simulate`'s plant, one duration and dt, in one call: the batch form for studies.
+    """N runs of :func:`simulate`'s plant (eq. 7 with the stops, saturation, friction of eq. 11 and the tool force of
+    the module docstring), one duration and dt, in one call: the batch form for studies.
 
     Per run (give a sequence of N values, or one value for all): ``model`` (the plant: a PhantomModel, e.g.
     phantom_pin.perturbation.load_perturbed's), ``theta0`` and ``dtheta0`` ((3,) or (N, 3)), ``tau`` (None, a

@@ -82,7 +82,8 @@ def constant(tau) -> Law:
 
 
 def gravity(constants) -> Law:
-    """GravityCompensation: N(theta) of the model whose constant vector (phantom_pin.fast.backend) is given."""
+    """GravityCompensation: N(theta) of eq. (7) of the model whose constant vector (phantom_pin.fast.backend) is
+    given (its base parameters, Table 2 through the closed form)."""
     return Law(module().K_GRAVITY, _f(constants))
 
 
@@ -93,7 +94,8 @@ def friction_compensation(coulomb, viscous, velocity_scale: float, mode: int, de
 
 
 def wall(constants, point, normal, stiffness: float, damping: float) -> Law:
-    """VirtualWall of the model whose constant vector is given."""
+    """VirtualWall of the model whose constant vector is given: F = max(0, K d - B v_n) n while the tool point p of
+    eq. (4) is at depth d = -(p - point) . n > 0, tau = J_p^T F (J_p = dp/dtheta)."""
     return Law(module().K_WALL, np.concatenate([_f(constants), _f(point), _f(normal), [stiffness, damping]]))
 
 
@@ -103,7 +105,8 @@ def spring(constants, anchor, stiffness: float, damping: float, projector) -> La
 
 
 def computed_torque(constants, kp, kd, reference: Callable) -> Law:
-    """ComputedTorque of the model whose constant vector is given; ``reference`` is tabulated at the times asked."""
+    """ComputedTorque of the model whose constant vector is given, tau = M(theta) a + C dtheta + N of eq. (7) with
+    a = ddtheta_d + kd (dtheta_d - dtheta) + kp (theta_d - theta); ``reference`` is tabulated at the times asked."""
     return Law(module().K_COMPUTED_TORQUE, np.concatenate([_f(constants), _f(kp), _f(kd)]), reference=reference)
 
 
