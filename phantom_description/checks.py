@@ -26,7 +26,7 @@ from .errors import ArgumentError, ArgumentTypeError
 
 __all__ = ["MAX_BATCH_STATES", "as_vec3", "as_bool", "as_positive_int", "as_nonnegative_float", "as_positive_float", "as_real",
            "as_per_joint", "as_unit_vector", "BOUNDS", "MAX_ANGLE", "MAX_SPEED", "MAX_ACCELERATION", "MAX_TORQUE",
-           "MAX_CURRENT", "MAX_POSITION"]
+           "MAX_CURRENT", "MAX_POSITION", "MAX_FORCE", "as_torque_command"]
 
 #: Largest accepted |angle| [rad] (limits policy 'ignore' included): beyond it, sin and cos lose all digits.
 MAX_ANGLE = 1e3
@@ -40,6 +40,8 @@ MAX_TORQUE = 1e4
 MAX_CURRENT = 1e3
 #: Largest accepted |coordinate| of a point [m] (the arm reaches 0.4 m).
 MAX_POSITION = 1e3
+#: Largest accepted |force| [N] at the tool (the motors render at most about 8.5 N).
+MAX_FORCE = 1e4
 #: Most states of one batch call (arrays (..., 3) of the closed form, the kernels, the model's *_batch methods,
 #: inverse kinematics, the capability): checked before anything is allocated. 1e7 states of the regressor are
 #: 4.3 GB; split larger batches.
@@ -49,7 +51,8 @@ BOUNDS: dict[str, tuple[float, str]] = {
     "theta": (MAX_ANGLE, "rad"), "theta0": (MAX_ANGLE, "rad"), "q": (MAX_ANGLE, "rad"),
     "dtheta": (MAX_SPEED, "rad/s"), "dtheta0": (MAX_SPEED, "rad/s"),
     "ddtheta": (MAX_ACCELERATION, "rad/s^2"), "tau": (MAX_TORQUE, "N m"), "gimbal": (MAX_ANGLE, "rad"),
-    "current": (MAX_CURRENT, "A"), "p": (MAX_POSITION, "m"),
+    "current": (MAX_CURRENT, "A"), "p": (MAX_POSITION, "m"), "tool_force": (MAX_FORCE, "N"),
+    "anchor": (MAX_POSITION, "m"), "point": (MAX_POSITION, "m"),
 }
 
 
@@ -264,3 +267,18 @@ def as_unit_vector(x, name: str, tol: float = 1e-9) -> np.ndarray:
     if not abs(norm - 1.0) <= tol:
         raise ArgumentError(f"{name} must be a unit vector in {{s}}, got {n.tolist()} (norm {norm:.6g})")
     return n / norm
+
+
+@_with_error
+def as_torque_command(x, name: str) -> np.ndarray:
+    """A controller's output ``x`` as a torque command (3,) float [N m]: what numpy would turn into numbers silently
+    (booleans, None, complex numbers, datetime64 or timedelta64, masked or object arrays) and a wrong shape are
+    refused, naming ``name`` (say, the controller and the time). NaN and inf pass: the saturation that drives the
+    motors zeroes and records them (phantom_pin.control.Saturation), a simulation refuses them. A float array (3,)
+    is returned as it is (the 1 kHz path: no copy)."""
+    if type(x) is np.ndarray and x.dtype == _F64 and x.shape == (3,):
+        return x
+    a = _as_float_array(x, name, "(3,)")
+    if a.shape != (3,):
+        raise ArgumentError(f"{name} must be a torque of shape (3,) [N m on theta], got shape {a.shape}")
+    return a

@@ -31,6 +31,7 @@ _GROUPS: dict[str, dict[str, str]] = {
         "PhantomError": "phantom_description.errors", "PhantomWarning": "phantom_description.errors",
         "JointLimitError": "phantom_description.errors", "SaturationWarning": "phantom_description.errors",
         "JointLimitWarning": ".errors", "FrictionWarning": ".errors", "SimulationDiverged": ".errors",
+        "CommandNotFiniteWarning": ".errors",
     },
 }
 _LAZY = {name: module for group in _GROUPS.values() for name, module in group.items()}

@@ -25,15 +25,24 @@ callable, or a subclass with its own ``__call__``) runs on the Python path, as i
 
 from __future__ import annotations
 
+import math
 import warnings
 from typing import Callable, Protocol
 
 import numpy as np
 
 from phantom_description.actuation import LIMIT_KINDS, Actuation, load_actuation, saturate
-from phantom_description.checks import as_nonnegative_float, as_per_joint, as_positive_float, as_unit_vector, as_vec3
+from phantom_description.checks import (
+    as_nonnegative_float,
+    as_per_joint,
+    as_positive_float,
+    as_torque_command,
+    as_unit_vector,
+    as_vec3,
+)
 from phantom_description.errors import ArgumentTypeError, SaturationWarning
 
+from .errors import CommandNotFiniteWarning
 from .fast import plant
 from .friction import friction_torque
 from .model import PhantomModel
@@ -56,6 +65,25 @@ __all__ = [
 ]
 
 VISCOUS_MODES = ("dissipative", "identified", "none")
+
+
+#: Largest accepted stiffness [N/m] and damping [N s/m] of a wall or spring (haptic walls are below 1e5 N/m; beyond
+#: these a unit is wrong, and k x penetration would overflow to inf, then NaN).
+MAX_STIFFNESS = 1e9
+MAX_DAMPING = 1e6
+_F64 = np.dtype(float)
+
+
+def _rounded(a) -> list:
+    """Values rounded to 4 decimals for a message (Python's round: numpy's overflows beyond 1e304)."""
+    return [round(float(x), 4) for x in np.ravel(a)]
+
+
+def controller_name(c) -> str:
+    """How errors and warnings name a controller: its class, or a function's qualified name."""
+    if isinstance(c, Controller):
+        return type(c).__name__
+    return getattr(c, "__qualname__", None) or type(c).__name__
 
 
 def _check_model(model) -> PhantomModel:
@@ -207,8 +235,8 @@ class VirtualWall(Controller):
         self.model = _check_model(model)
         self.point = as_vec3(point, "point", "single").copy()
         self.normal = as_unit_vector(normal, "normal")
-        self.stiffness = as_nonnegative_float(stiffness, "stiffness", unit="N/m")
-        self.damping = as_nonnegative_float(damping, "damping", unit="N s/m")
+        self.stiffness = as_nonnegative_float(stiffness, "stiffness", maximum=MAX_STIFFNESS, unit="N/m")
+        self.damping = as_nonnegative_float(damping, "damping", maximum=MAX_DAMPING, unit="N s/m")
         self._fast = model.fast
 
     def force(self, theta, dtheta) -> np.ndarray:
@@ -241,8 +269,8 @@ class Spring(Controller):
     def __init__(self, model: PhantomModel, anchor, stiffness: float, damping: float = 0.0, direction=None) -> None:
         self.model = _check_model(model)
         self.anchor = as_vec3(anchor, "anchor", "single").copy()
-        self.stiffness = as_nonnegative_float(stiffness, "stiffness", unit="N/m")
-        self.damping = as_nonnegative_float(damping, "damping", unit="N s/m")
+        self.stiffness = as_nonnegative_float(stiffness, "stiffness", maximum=MAX_STIFFNESS, unit="N/m")
+        self.damping = as_nonnegative_float(damping, "damping", maximum=MAX_DAMPING, unit="N s/m")
         self.direction = None if direction is None else as_unit_vector(direction, "direction")
         P = np.eye(3)
         if self.direction is not None:
@@ -338,6 +366,10 @@ class Saturation:
     joint torque to [-allowed_i, allowed_i] (phantom_description.actuation.saturate) and records; between samples
     (the stages of an integrator) :meth:`clip` clips to the sample's allowed torque without recording.
 
+    A NaN or infinite command never reaches a motor: that joint gets zero torque, the sample is counted in
+    ``nonfinite`` (3,) (``first_nonfinite_time`` [s]) and :class:`phantom_pin.errors.CommandNotFiniteWarning` is
+    warned at the first one (whatever ``warn`` says: it is a fault, not a limit).
+
     Record: ``count`` (3,) clipped samples per joint, ``calls`` samples, ``first_time`` / ``last_time`` [s] of a clip
     (None if none), ``first_allowed`` (3,) the allowed torque at the first clip, ``peak_command`` (3,) [N m],
     ``last_saturated`` (3,) bool, ``allowed`` (3,) the last sample's allowed torque. The warning
@@ -373,6 +405,8 @@ class Saturation:
         self.last_saturated = np.zeros(3, dtype=bool)
         self.allowed: np.ndarray | None = None
         self._warned = False
+        self.nonfinite = np.zeros(3, dtype=int)
+        self.first_nonfinite_time: float | None = None
         self._t_last: float | None = None
         self._u_last = np.zeros(3)
 
@@ -384,6 +418,9 @@ class Saturation:
     def apply(self, t: float, command: np.ndarray, stacklevel: int = 2) -> np.ndarray:
         """One sample: the limit asked once, ``command`` (3,) float [N m on theta] clipped and recorded; returns
         the applied torque. ``stacklevel`` as warnings.warn's, counted from here (2: the caller)."""
+        c0, c1, c2 = command.tolist()
+        if not math.isfinite(c0 + c1 + c2):  # NaN or inf somewhere (or a sum that overflows: looked at below)
+            command = self._zero_nonfinite(t, command, stacklevel)
         allowed = self.allowed = np.asarray(self.limit.allowed(t, command), dtype=float)
         out, mask = saturate(command, allowed)
         self.calls += 1
@@ -402,22 +439,38 @@ class Saturation:
         return out
 
     def clip(self, command: np.ndarray) -> np.ndarray:
-        """``command`` clipped to the last sample's allowed torque, not recorded (between samples)."""
-        return saturate(command, self.allowed)[0]
+        """``command`` clipped to the last sample's allowed torque, not recorded (between samples); a NaN or inf
+        entry gives zero torque."""
+        out = saturate(command, self.allowed)[0]
+        return out if np.isfinite(out).all() else np.where(np.isfinite(command), out, 0.0)
+
+    def _zero_nonfinite(self, t: float, command: np.ndarray, stacklevel: int) -> np.ndarray:
+        bad = ~np.isfinite(command)
+        if not bad.any():  # three large finite values whose sum overflowed
+            return command
+        self.nonfinite += bad
+        first = self.first_nonfinite_time is None
+        if first:
+            self.first_nonfinite_time = float(t)
+            warnings.warn(f"non-finite torque command {command.tolist()} N m at t = {float(t):.6g} s: zero torque "
+                          f"applied on joint(s) {[f'theta{i + 1}' for i in np.flatnonzero(bad)]} instead (recorded in "
+                          f"{self.where.rsplit('.', 1)[0]}.nonfinite; later ones are counted, not warned)",
+                          CommandNotFiniteWarning, stacklevel=stacklevel + 2)
+        return np.where(bad, 0.0, command)
 
     def report(self) -> str:
         """The warning's text: the limit, the clipped samples per joint, the first clip and the peak command."""
         allowed = self.first_allowed if self.first_allowed is not None else self.allowed
-        lim = "?" if allowed is None else allowed.round(4).tolist()
+        lim = "?" if allowed is None else _rounded(allowed)
         first = "none" if self.first_time is None else f"{self.first_time:.6g} s"
         if self._stateful and self.lowest_allowed is not None:
-            what = (f"{self.limit_kind} limit, down to {self.lowest_allowed.round(4).tolist()} N m on theta, "
+            what = (f"{self.limit_kind} limit, down to {_rounded(self.lowest_allowed)} N m on theta, "
                     f"{self.limit.note()}")
         else:
             what = f"{self.limit_kind} limit {lim} N m on theta"
         return (f"motor torque saturated ({what}): samples clipped per joint "
                 f"{self.count.tolist()} of {self.calls}, first at t = {first}, peak command "
-                f"{self.peak_command.round(4).tolist()} N m (recorded in {self.where})")
+                f"{_rounded(self.peak_command)} N m (recorded in {self.where})")
 
     def warn_once(self, stacklevel: int = 2) -> None:
         """Warn (:class:`SaturationWarning`, :meth:`report`) unless this record warned already."""
@@ -472,7 +525,11 @@ class MotorSaturation(Controller, Saturation):
         return None if self.thermal is None else self.thermal.winding_temperature
 
     def __call__(self, t, theta, dtheta):
-        return self.apply(t, np.asarray(self.controller(t, theta, dtheta), dtype=float), stacklevel=3)
+        c = self.controller
+        out = c(t, theta, dtheta)
+        if type(out) is not np.ndarray or out.dtype != _F64 or out.shape != (3,):  # the message only when needed
+            out = as_torque_command(out, f"the controller {controller_name(c)} at t = {float(t):.6g} s")
+        return self.apply(t, out, stacklevel=3)
 
     def compiled_law(self, dt, sampled):
         """Compiled with its record (and its limit's state, the thermal one's) carried through the run and written back

@@ -12,7 +12,7 @@ from phantom_description.errors import JointLimitError, PhantomError, PhantomWar
 __all__ = [
     "CheckFailed", "SimulationDiverged", "TrajectoryError", "TrajectoryLimitError", "TeleopError",
     "IdentificationDataError", "IdentificationError", "DeviceError", "SafetyStop", "CalibrationError",
-    "JointLimitWarning", "FrictionWarning", "TimingWarning", "ModelMismatchWarning",
+    "JointLimitWarning", "FrictionWarning", "TimingWarning", "ModelMismatchWarning", "CommandNotFiniteWarning",
 ]
 
 
@@ -81,6 +81,11 @@ class FrictionWarning(PhantomWarning):
 
 class TimingWarning(PhantomWarning):
     """A real-time servo loop overran: some periods lasted more than 1.5 times the nominal period."""
+
+
+class CommandNotFiniteWarning(PhantomWarning):
+    """A controller commanded a NaN or infinite torque: the saturation applied zero torque on that joint instead
+    (phantom_pin.control.Saturation: never a NaN to a motor), and recorded it (``nonfinite``)."""
 class ModelMismatchWarning(PhantomWarning):
     """An identification's residuals show structure its model cannot explain (phantom_pin.identification.diagnostics).
 

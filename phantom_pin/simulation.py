@@ -63,10 +63,18 @@ from typing import Callable
 import numpy as np
 
 from phantom_description.actuation import Actuation, load_actuation
-from phantom_description.checks import MAX_BATCH_STATES, as_bool, as_nonnegative_float, as_positive_float
+from phantom_description.checks import (
+    MAX_BATCH_STATES,
+    MAX_FORCE,
+    as_bool,
+    as_nonnegative_float,
+    as_positive_float,
+    as_torque_command,
+    as_vec3,
+)
 from phantom_description.errors import ArgumentTypeError, SaturationWarning
 
-from .control import Controller, MotorLimit, Saturation
+from .control import Controller, MotorLimit, Saturation, controller_name
 from .errors import FrictionWarning, JointLimitWarning, SimulationDiverged
 from .fast import plant
 from .friction import Stiction, friction_mode
@@ -87,6 +95,7 @@ MAX_STEPS = 1_000_000
 #: Most samples of one simulate_batch call, runs x (duration / dt + 1): phantom_description.checks.MAX_BATCH_STATES,
 #: the bound of every batch of the package (its record holds about 100 bytes per sample: 1 GB at the bound).
 MAX_BATCH_SAMPLES = MAX_BATCH_STATES
+_F64 = np.dtype(float)
 _WORK = ("motor", "tool", "stops", "friction", "stop_dissipation")
 
 
@@ -228,10 +237,15 @@ def _torque_function(tau) -> Callable[[float, np.ndarray, np.ndarray], np.ndarra
         zero = np.zeros(3)
         return lambda t, th, dth: zero
     if callable(tau):
-        def f(t, th, dth):
-            out = np.asarray(tau(t, th, dth), dtype=float)
-            if out.shape != (3,) or not np.all(np.isfinite(out)):
-                raise ValueError(f"tau(t, theta, dtheta) must return a finite vector of shape (3,), got {out!r} at t = {t}")
+        who = controller_name(tau)
+
+        def f(t, th, dth):  # the controller gets copies: writing into them cannot change the integrator's state
+            out = tau(t, th.copy(), dth.copy())
+            if type(out) is not np.ndarray or out.dtype != _F64 or out.shape != (3,):
+                out = as_torque_command(out, f"tau (the controller {who}) at t = {t:.6g} s")
+            if not np.isfinite(out).all():
+                raise ValueError(f"tau (the controller {who}) returned a non-finite torque {out.tolist()} N m at t = "
+                                 f"{t:.6g} s (wrap it in MotorSaturation to apply zero torque instead, as on a motor)")
             return out
         return f
     const = PhantomModel._vec(tau, "tau")
@@ -242,25 +256,26 @@ def _force_function(force) -> Callable[[float, np.ndarray, np.ndarray], np.ndarr
     if force is None:
         return None
     if callable(force):
+        who = controller_name(force)
+
         def f(t, th, dth):
-            out = np.asarray(force(t, th, dth), dtype=float)
-            if out.shape != (3,) or not np.all(np.isfinite(out)):
-                raise ValueError(f"tool_force(t, theta, dtheta) must return a finite force [N] of shape (3,), got "
-                                 f"{out!r} at t = {t}")
-            return out
+            return as_vec3(force(t, th.copy(), dth.copy()), f"tool_force ({who}) at t = {t:.6g} s", "single",
+                           bound=MAX_FORCE, unit="N")
         return f
     const = PhantomModel._vec(force, "tool_force")
     return lambda t, th, dth: const
 
 
 def _stops_arg(stops) -> JointStops | None:
-    if stops is True:
-        return JointStops()
-    if stops is False or stops is None:
-        return None
     if isinstance(stops, JointStops):
         return stops
-    raise TypeError(f"stops must be True, False or a JointStops, got {stops!r}")
+    if stops is None:
+        return None
+    try:
+        return JointStops() if as_bool(stops, "stops") else None
+    except ArgumentTypeError:
+        raise ArgumentTypeError(f"stops must be True, False or a JointStops, got {type(stops).__name__} "
+                                f"{stops!r}") from None
 
 
 def simulate(model: PhantomModel, theta0, dtheta0, duration: float, dt: float, tau=None, friction=False,
@@ -365,7 +380,9 @@ def _prepare(model, theta0, dtheta0, duration, dt, tau, friction, method, zero_o
     if not isinstance(engine, str) or engine not in ENGINES:
         raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
     as_bool(zero_order_hold, "zero_order_hold")
-    if velocity_estimate not in VELOCITY_ESTIMATES:
+    as_bool(encoder, "encoder")  # a string such as 'no' is not False
+    as_bool(rotor_inertia, "rotor_inertia")
+    if not isinstance(velocity_estimate, str) or velocity_estimate not in VELOCITY_ESTIMATES:
         raise ValueError(f"velocity_estimate must be one of {VELOCITY_ESTIMATES}, got {velocity_estimate!r}")
     if velocity_estimate == "backward_difference" and not zero_order_hold:
         raise ValueError("velocity_estimate='backward_difference' needs zero_order_hold=True (a sampled controller)")
@@ -418,7 +435,8 @@ def _prepare(model, theta0, dtheta0, duration, dt, tau, friction, method, zero_o
         raise ArgumentTypeError(f"motor_limit must be one of {LIMITS}, a torque limit object (a method allowed(t, "
                         f"command)) or None, got {type(motor_limit).__name__}") from None
     return _Prepared(model, theta0, dtheta0, n, dt, method, bool(zero_order_hold), int(substeps), stiction, mode, stop,
-                     tau, torque, tool_force, force, encoder, velocity_estimate, rotor_inertia, act, therm, sat, law)
+                     tau, torque, tool_force, force, as_bool(encoder, "encoder"), velocity_estimate,
+                     as_bool(rotor_inertia, "rotor_inertia"), act, therm, sat, law)
 
 
 def _run(r: _Prepared, engine: str):

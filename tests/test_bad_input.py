@@ -296,7 +296,7 @@ API_CASES: list[Case] = [
     Case("sim method None", _sim(method=None), V, r"method must be one of"),
     Case("sim friction None", _sim(friction=None), A, r"friction must be False, True or 'smooth'"),
     Case("sim zoh string", _sim(zero_order_hold="yes"), A, r"zero_order_hold must be True or False"),
-    Case("sim tau NaN", _sim(tau=lambda t, th, dth: np.array([np.nan, 0, 0])), V, r"tau\(t, theta, dtheta\) must return"),
+    Case("sim tau NaN", _sim(tau=lambda t, th, dth: np.array([np.nan, 0, 0])), V, r"tau \(the controller \S*<lambda>\) returned a non-finite torque \[nan, 0.0, 0.0\] N m at t = 0 s"),
     Case("sim tau constant huge", _sim(tau=[1e300, 0, 0]), V, r"tau has \|tau\|"),
     Case("sim theta0 degrees", _sim(theta0=[30.0, 0, 0]), JointLimitError, r"degrees given for radians"),
     Case("sim model", _sim(model="phantom"), TypeError, r"model must be a PhantomModel .*got str"),

@@ -767,7 +767,10 @@ def _thermal_allowed(t, cmd, sl, ss, b):
 
 def _saturate(t, cmd, sl, ss, out, mask, b):
     """phantom_pin.control.Saturation.apply, one sample: the limit asked once (constant or thermal), cmd clipped
-    into out, mask (3,) bool, the record in ss (and, with sl[SL_WARN], the record as it is at the first clip)."""
+    into out, mask (3,) bool, the record in ss (and, with sl[SL_WARN], the record as it is at the first clip).
+    A non-finite command hands the run back (ST_BAD_TORQUE): the Python path's Saturation zeroes, records and warns it."""
+    if not (np.isfinite(cmd[0]) and np.isfinite(cmd[1]) and np.isfinite(cmd[2])):
+        return ST_BAD_TORQUE
     if sl[SL_KIND] == 2.0:
         if _thermal_allowed(t, cmd, sl, ss, b) != ST_DONE:
             return ST_UNSUPPORTED
@@ -908,8 +911,9 @@ def _law(t, e, ths, dths, nd, nnodes, npar, nst, ref, stack, p, J, v, F, b, mask
         elif kind == K_SATURATION:  # MotorSaturation: every call a sample of its Saturation
             top = stack[sp - 1]
             F[0], F[1], F[2] = top[0], top[1], top[2]
-            if _saturate(t, F, npar[po:po + SL_SIZE], nst[so:so + SS_SIZE], top, mask, b) != ST_DONE:
-                return ST_UNSUPPORTED
+            st = _saturate(t, F, npar[po:po + SL_SIZE], nst[so:so + SS_SIZE], top, mask, b)
+            if st != ST_DONE:  # ST_UNSUPPORTED (a thermal interval) or ST_BAD_TORQUE (a non-finite command)
+                return st
         elif kind == K_DELAY:  # ComputationDelay: the command of ``arg`` samples ago (sampled calls, in order)
             top = stack[sp - 1]
             k = 0 if t == 0.0 else int(nst[so])
