@@ -42,7 +42,7 @@ MAX_CURRENT = 1e3
 MAX_POSITION = 1e3
 #: Largest accepted |force| [N] at the tool (the motors render at most about 8.5 N).
 MAX_FORCE = 1e4
-#: Most states of one batch call (arrays (..., 3) of the closed form, the kernels, the model's *_batch methods,
+#: Most states of one batch call (arrays (..., 3) of the closed form, the kernels, the model's ``*_batch`` methods,
 #: inverse kinematics, the capability): checked before anything is allocated. 1e7 states of the regressor are
 #: 4.3 GB; split larger batches.
 MAX_BATCH_STATES = 10_000_000

@@ -1,11 +1,13 @@
 """Segment inertial parameters of the Cavusoglu model, from the prior and from Table 2's pi.
 
-The five segments (paper names; docs/conventions.md, docs/inertias.md):
+The five segments (paper names; docs/conventions.md, docs/inertias.md)::
+
   a  forearm,        orientation theta3, pivot at the elbow E = l1 u2,  COM at E + s_a u3
   b  parallel link,  orientation theta2, pivot at D = l3 u3,            COM at D + s_b u2
   cd upper arm,      orientation theta2, fixed pivot O,                 COM at O + s_cd u2
   ef rear link,      orientation theta3, fixed pivot O,                 COM at O + s_ef u3
   g  turret,         orientation theta1, COM on the turret axis
+
 with u2 = z, u3 = -y of the dynamics frame at the zero configuration (x lateral, y up, z forward).
 
 A body is (mass m, COM offset s along its axis, second moments (Sx, Sy, Sz) about its COM in the

@@ -1,8 +1,10 @@
 """The Premium 1.5's Table 1 as a D-H chain, and the map between the paper's theta and the URDF's q.
 
 theta = (theta1, theta2, theta3) are the paper's motor angles (theta3 absolute);
-q = (theta1, theta2, theta3 - theta2) are the URDF's joint coordinates (relative elbow):
+q = (theta1, theta2, theta3 - theta2) are the URDF's joint coordinates (relative elbow)::
+
     q = T theta,  T = [[1, 0, 0], [0, 1, 0], [0, -1, 1]];  tau_theta = T^T tau_q.
+
 Frames, units and ordering: docs/conventions.md.
 """
 

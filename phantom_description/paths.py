@@ -14,6 +14,7 @@ __all__ = ["PACKAGE_PATH", "URDF_PATH", "URDF_NAME", "MJCF_PATH", "MJCF_NAME", "
            "GIMBAL_URDF_PATH", "GIMBAL_MJCF_NAME", "GIMBAL_MJCF_PATH", "GIMBAL_SCENE_NAME", "GIMBAL_SCENE_PATH",
            "find_package_path"]
 
+#: File names of the arm's URDF and MJCF.
 URDF_NAME = "phantom_premium_1_5.urdf"
 MJCF_NAME = "phantom_premium_1_5.xml"
 #: The gimbal variant (the arm with its passive stylus gimbal: phantom_description.gimbal), beside the arm's files.
@@ -31,12 +32,17 @@ def find_package_path() -> Path:
     return pkg / "share"
 
 
+#: The ROS package folder (package.xml, urdf/, mjcf/): :func:`find_package_path` at import.
 PACKAGE_PATH: Path = find_package_path()
+#: The committed URDF of the arm (phantom-description generate writes it).
 URDF_PATH: Path = PACKAGE_PATH / "urdf" / URDF_NAME
 #: The native MJCF (the arm alone) and its scene (floor, stand, light), in Menagerie's layout.
 MJCF_PATH: Path = PACKAGE_PATH / "mjcf" / MJCF_NAME
+#: The MJCF scene: the arm on its stand, with a floor and a light.
 SCENE_PATH: Path = PACKAGE_PATH / "mjcf" / "scene.xml"
 #: The gimbal variant's URDF, MJCF and scene (``phantom-description generate --gimbal``).
 GIMBAL_URDF_PATH: Path = PACKAGE_PATH / "urdf" / GIMBAL_URDF_NAME
+#: The gimbal variant's MJCF.
 GIMBAL_MJCF_PATH: Path = PACKAGE_PATH / "mjcf" / GIMBAL_MJCF_NAME
+#: The gimbal variant's MJCF scene.
 GIMBAL_SCENE_PATH: Path = PACKAGE_PATH / "mjcf" / GIMBAL_SCENE_NAME

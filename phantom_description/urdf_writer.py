@@ -1,15 +1,19 @@
 """Generate the Premium 1.5 URDF from the data file, through the D-H chain of Table 1.
 
-Tree (q = (theta1, theta2, theta3 - theta2), docs/conventions.md):
+Tree (q = (theta1, theta2, theta3 - theta2), docs/conventions.md)::
+
   base_link -> spatial_frame (fixed; the paper's {s})
   base_link -> turret_joint (q1) -> turret -> shoulder_joint (q2) -> upper_arm
        upper_arm -> elbow_joint (q3) -> forearm -> tool_frame_joint (fixed) -> tool_frame (the paper's {t})
        upper_arm -> rear_link_joint (mimic elbow, +1) -> rear_link      (absolute angle theta3)
        rear_link -> parallel_link_joint (mimic elbow, -1) -> parallel_link  (absolute angle theta2)
+
 The gimbal variant (``gimbal=True``, :func:`gimbal_links_xml`, :func:`gimbal_joints_xml`) adds the stylus gimbal
-(phantom_description.gimbal) at the tool point, its axes meeting there:
+(phantom_description.gimbal) at the tool point, its axes meeting there::
+
        forearm -> yaw_joint -> yaw_link -> pitch_joint -> pitch_link -> roll_joint -> stylus
        stylus -> stylus_frame_joint (fixed) -> stylus_frame   (= tool_frame at gimbal zero)
+
 The parallelogram closes: the parallel link's far end (l1 along it) is the forearm's point at l3 from the
 elbow. Inertials are Table 2's bodies (phantom_description.inertia.table2_bodies). Output is deterministic:
 every rotation is an exact axis permutation (Table 1's angles are multiples of 90 deg), so only + - * /

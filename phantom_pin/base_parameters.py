@@ -1,12 +1,12 @@
 """Identifiable (base) parameters of the paper's model: which combinations of pi the torques determine.
 
-The 12 columns of Y_d (eq. 9a-9c, errata E3-E5) obey four exact linear relations for every state,
+The 12 columns of Y_d (eq. 9a-9c, errata E3-E5) obey four exact linear relations for every state::
 
     y_.8 = y_.5 + 2 y_.4,   y_.9 = y_.3 + 2 y_.1,   y_.2 + y_.3 = 2 y_.7,   y_.5 + y_.6 = 2 y_.7,
 
 so rank Y_d = 8 and rank Y = 8 + 6 = 14 (friction columns are independent): no experiment can
 separate the 18 values of Table 2, only the 14 base parameters beta = K pi. The basis chosen here is
-the coefficients of the closed-form M and N (phantom_pin.closed_form.mass_matrix):
+the coefficients of the closed-form M and N (phantom_pin.closed_form.mass_matrix)::
 
     M11 = beta_A + beta_B2 cos 2t2 + beta_B3 cos 2t3 + 2 pi10 cos t2 sin t3,
     M22 = beta_D2, M33 = beta_D3, M23 = -pi10 sin(t2 - t3), N = (0, pi11 cos t2, pi12 sin t3),
@@ -93,8 +93,9 @@ def representative_pi(beta) -> np.ndarray:
 def base_regressor(theta, dtheta, ddtheta) -> np.ndarray:
     """Base regressor (..., 3, 14) with regressor(...) @ pi == base_regressor(...) @ base_parameters(pi).
 
-    Columns from the regressor Y of eq. (16) (y_.k its k-th column): beta_A: y_.7, beta_B3: y_.2 - y_.7,
-    beta_B2: y_.5 - y_.7, beta_D2: y_.4, beta_D3: y_.1, then y_.10, y_.11, y_.12 and the friction y_.13..18.
+    Columns from the regressor Y of eq. (16) (``y_.k`` its k-th column): beta_A: ``y_.7``, beta_B3: ``y_.2 - y_.7``,
+    beta_B2: ``y_.5 - y_.7``, beta_D2: ``y_.4``, beta_D3: ``y_.1``, then ``y_.10``, ``y_.11``, ``y_.12`` and the
+    friction ``y_.13`` .. ``y_.18``.
     """
     Y = regressor(theta, dtheta, ddtheta)
     c = lambda k: Y[..., k - 1]  # noqa: E731 - 1-based column, as in the paper

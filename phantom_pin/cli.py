@@ -1,5 +1,7 @@
 """The ``phantom-description`` command: a thin face over phantom_description and phantom_pin.
 
+::
+
     phantom-description generate [--check] [--output FILE] [--prefix left_]   write (or check) the URDF and MJCF
     phantom-description generate --gimbal [--gimbal-mass KG --output FILE [--mjcf FILE]]  the stylus gimbal variant
     phantom-description show --html FILE [--theta T1 T2 T3 | --trajectory workspace|FILE.csv]

@@ -47,7 +47,7 @@ class IdentificationError(PhantomError, ValueError):
 
 class DeviceError(PhantomError, OSError):
     """A device or its driver failed: OpenHaptics' libHD not found or reporting an error (``code``, its name
-    ``code_name`` and ``internal_code``: the HD_ error of ``hdGetError``), a DAQ's read or write raising. An
+    ``code_name`` and ``internal_code``: the ``HD_`` error of ``hdGetError``), a DAQ's read or write raising. An
     OSError, like every failure of the machine's I/O (the command line's exit code 2)."""
 
     def __init__(self, message: str, code: int | None = None, code_name: str | None = None,

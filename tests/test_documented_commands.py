@@ -20,6 +20,7 @@ PAGES = [ROOT / "README.md", ROOT / "mjcf" / "README.md", *sorted((ROOT / "docs"
 EXCEPTED = {
     r"^pip install ": "an install line (CI installs the extras itself)",
     r"^bash run\.sh (main|test)\b": "a quick-start command (CI runs both itself)",
+    r"^bash run\.sh docs\b": "the site's build (CI runs it itself, before the tests that check the site)",
     r"python -m benchmarks$": "a full benchmark run (minutes; CI runs the smoke run, tests/test_startup.py)",
     r"^phantom-description run --backend openhaptics\b": "needs a Premium 1.5 and OpenHaptics' libHD (the same path "
                                                           "runs against the emulated libHD: tests/test_hardware.py)",

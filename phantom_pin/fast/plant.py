@@ -6,7 +6,7 @@ the joint stops, the reflected rotor inertia, a constant tool force J_p^T F, the
 zero-order hold and the backward-difference velocity, the motor saturation with its record, the energy
 bookkeeping) and a controller made of the built-in laws of phantom_pin.control and their sums. Each of those
 describes itself as a :class:`Law` (``Controller.compiled_law``); this module packs a run, or many, into the arrays
-of phantom_pin.fast._numba's plant (:data:`phantom_pin.fast._numba.PLANT`, its layouts are that module's constants),
+of phantom_pin.fast._numba's plant (``phantom_pin.fast._numba.PLANT``, its layouts are that module's constants),
 runs them (chunks of runs in threads: the loop releases the GIL) and hands the records back. It knows numbers, not
 controllers: nothing here imports phantom_pin.control or phantom_pin.simulation (the layers point one way), and a
 law's Python owner is written back through the law's own ``done`` callback.

@@ -37,7 +37,7 @@ class Reading:
 
 
 #: ``tick(reading) -> (tau (3,) [N m on theta], stop)``: one period of the servo loop.
-Tick = Callable[[Reading], "tuple[np.ndarray, bool]"]
+Tick = Callable[[Reading], tuple[np.ndarray, bool]]
 
 
 class Backend:

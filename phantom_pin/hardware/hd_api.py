@@ -143,7 +143,7 @@ PROTOTYPES: dict[str, tuple] = {
 
 
 def error_name(code: int) -> str:
-    """The HD_ name of an error code (``HD_UNKNOWN_ERROR_0x....`` for a code the header does not define)."""
+    """The ``HD_`` name of an error code (``HD_UNKNOWN_ERROR_0x....`` for a code the header does not define)."""
     return ERROR_NAMES.get(int(code), f"HD_UNKNOWN_ERROR_{int(code):#06x}")
 
 

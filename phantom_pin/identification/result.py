@@ -1,6 +1,6 @@
-"""The result of an identification: :class:`IdentificationResult`, assembled from a fit (:func:`_assemble`: the base
+"""The result of an identification: :class:`IdentificationResult`, assembled from a fit (``_assemble``: the base
 parameters, pi, the friction model's named extra parameters, the excitation and precision flags, the physically
-consistent bodies), and what it predicts on a record (:func:`_model_columns`, :class:`Residuals`).
+consistent bodies), and what it predicts on a record (``_model_columns``, :class:`Residuals`).
 """
 
 from __future__ import annotations

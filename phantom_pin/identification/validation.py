@@ -10,6 +10,7 @@
   on each side of the block, so that the zero-phase filter carries no noise of the block into the fit ("hv-block"
   cross-validation, Racine 2000). The nonlinear Stribeck parameters are refitted in every fold. The error of each
   fold as above; ``relative_rms`` pools them.
+
 The model comparison that builds on it: phantom_pin.identification.comparison.
 """
 

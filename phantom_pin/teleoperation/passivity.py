@@ -5,7 +5,7 @@ Hannaford and Ryu (2002): the energy of each port is split into what enters and 
 non-decreasing; each side sends its input energy along with its data, so it arrives with the channel's delay;
 the channel is passive as long as no port has put out more than the other port had put in (and was known to
 have put in, so the delay needs no model). Per sample k at port j (m the master, s the slave; the other port
-is -j):
+is -j)::
 
     P_j(k)      = power into the channel at port j
     E_in_j(k)   = E_in_j(k-1)  + dt max(P_j(k), 0)
