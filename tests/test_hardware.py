@@ -17,7 +17,7 @@ from phantom_description.actuation import load_actuation
 from phantom_description.errors import SaturationWarning
 from phantom_pin.control import GravityCompensation
 from phantom_pin.device import ButterworthVelocityEstimator, Device, velocity_filter_coefficients
-from phantom_pin.errors import DeviceError, SafetyStop
+from phantom_pin.errors import CommandNotFiniteWarning, DeviceError, SafetyStop
 from phantom_pin.hardware import (
     Backend,
     DAQDevice,
@@ -202,8 +202,9 @@ def test_nan_guard_on_the_reading_and_on_the_command():
     assert e.value.reason == "nan" and len(e.value.record) == 31 and np.all(b.applied[-2] == 0)
     daq = ScriptedDAQ()
     law = lambda t, th, dth: np.array([0.0, np.nan if t >= 0.05 else 0.01, 0.0])  # noqa: E731
-    with pytest.raises(SafetyStop, match="non-finite torque") as e:
-        ServoLoop(daq.device(), law).run(0.1)
+    with pytest.raises(SafetyStop, match="non-finite torque") as e, \
+            pytest.warns(CommandNotFiniteWarning, match=r"t = 0.05 s: zero torque applied on joint\(s\) \['theta2'\]"):
+        ServoLoop(daq.device(), law).run(0.1)  # the clamp zeroes the NaN (and warns), the guard stops the loop
     assert len(e.value.record) == 51 and np.all(daq.written[-2] == 0) and np.isnan(e.value.record.tau_command[50, 1])
 
 

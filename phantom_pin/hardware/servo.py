@@ -47,15 +47,17 @@ from pathlib import Path
 
 import numpy as np
 
-from phantom_description.checks import as_nonnegative_float, as_per_joint, as_positive_float
+from phantom_description.checks import as_nonnegative_float, as_per_joint, as_positive_float, as_torque_command
 from phantom_description.errors import SaturationWarning
 from phantom_description.files import atomic_write_text, check_output_path
 
-from ..control import MotorSaturation
+from ..control import MotorSaturation, controller_name
 from ..device import DEFAULT_VELOCITY_CUTOFF, VelocityEstimator
 from ..errors import DeviceError, SafetyStop, TimingWarning
 from .backend import Backend, Reading
 from .timing import TimingStatistics, timing_statistics
+
+_F64 = np.dtype(float)
 
 __all__ = ["ServoLoop", "ServoRecord", "DEFAULT_MAX_VELOCITY", "DEFAULT_WORKSPACE_MARGIN", "DEFAULT_RAMP_TIME",
            "MAX_TICKS", "STOP_REASONS"]
@@ -189,11 +191,13 @@ class _Ramped:
         return 1.0 if t >= T else 0.5 * (1.0 - math.cos(math.pi * t / T))
 
     def __call__(self, t, theta, dtheta):
-        cmd = np.asarray(self.controller(t, theta, dtheta), dtype=float)
-        if cmd.shape != (3,):
-            raise ValueError(f"controller must return a torque of shape (3,) [N m on theta], got shape {cmd.shape}")
+        c = self.controller
+        cmd = c(t, theta, dtheta)
+        if type(cmd) is not np.ndarray or cmd.dtype != _F64 or cmd.shape != (3,):  # booleans, complex, ...: refused
+            cmd = as_torque_command(cmd, f"the controller {controller_name(c)} at t = {float(t):.6g} s")
         self.command = cmd
-        return cmd * self.factor(t)  # a non-finite command passes: the tick's NaN guard stops on it
+        # a non-finite command passes here; the clamp (a Saturation) zeroes it and warns, the tick's NaN guard stops
+        return cmd * self.factor(t)
 
 
 class ServoLoop:

@@ -167,3 +167,15 @@ def test_walls_and_springs_are_bounded(model, make, match):
     haptic wall (1e9 N/m, 1e6 N s/m, 1000 m)."""
     with pytest.raises(ArgumentError, match=match):
         make(model)
+
+
+def test_the_servo_loop_refuses_a_boolean_torque_and_stops_at_zero():
+    """On the real-device path a controller returning booleans (True = 1 N m to numpy) is a controller fault: the
+    loop commands zero torque, stops (reason 'controller') and raises the error naming the controller."""
+    from phantom_pin.hardware import ServoLoop, SimulatedDevice
+
+    model = pp.load()
+    loop = ServoLoop(SimulatedDevice(model, TH0), lambda t, th, dth: np.array([True, False, False]))
+    with pytest.raises(ArgumentTypeError, match=r"controller \S*<lambda> at t = 0 s must be real numbers.*booleans"):
+        loop.run(0.02)
+    assert loop.record.stop_reason == "controller" and np.all(loop.record.tau[-1] == 0.0)
