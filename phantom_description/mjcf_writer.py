@@ -48,18 +48,16 @@ from . import __version__
 from .actuation import load_actuation
 from .base_parameters import friction_parameters
 from .device_data import DeviceData, load_device_data
-from .geometry import MATERIALS, gimbal_link_primitives, link_primitives
-from .inertia import table2_bodies
+from .geometry import MATERIALS, link_primitives
 from .urdf_writer import (
     LINK_BODY,
     ROBOT_NAME,
     _f,
     _v,
-    check_gimbal_mass,
+    arm_parts,
     gimbal_frames_zero,
     gimbal_header_lines,
     gimbal_inertials,
-    joint_limits,
     link_frames_zero,
     link_inertial,
     primitive_pose,
@@ -278,20 +276,8 @@ def generate_mjcf(data: DeviceData | None = None, length_set: str = "default", *
     ``gimbal=True``: the gimbal variant (module docstring), ``gimbal_mass`` and ``gimbal_data`` as
     urdf_writer.generate_urdf's."""
     data = data or load_device_data()
-    if gimbal_mass is not None and not gimbal:
-        raise ValueError("gimbal_mass is the stylus gimbal's mass: it needs gimbal=True")
-    L = data.lengths(length_set)
-    frames = link_frames_zero(data, length_set)
-    bodies = table2_bodies(data, length_set)
-    if gimbal:
-        from .gimbal import load_gimbal_data
-
-        gdata = gimbal_data or load_gimbal_data()
-        gimbal_mass = check_gimbal_mass(gimbal_mass)
-        prims = gimbal_link_primitives(L, data.shoulder_height, gdata)
-    else:
-        prims = link_primitives(L, data.shoulder_height)
-    limits = joint_limits(data)
+    L, frames, bodies, prims, limits, gdata, gimbal_mass = arm_parts(data, length_set, gimbal, gimbal_mass,
+                                                                     gimbal_data)
     lim = data.theta_limits
     act = load_actuation(data)
     effort = act.continuous_torque  # ratio x nominal motor torque, on theta

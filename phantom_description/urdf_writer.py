@@ -28,6 +28,7 @@ import re
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -315,6 +316,40 @@ def check_prefix(prefix: str) -> str:
     return prefix
 
 
+class ArmParts(NamedTuple):
+    """What both writers (URDF and MJCF) build from the device data before writing a line."""
+
+    lengths: dict[str, float]  # the D-H lengths [m] of the length set
+    frames: LinkFrames  # every link's frame at theta = 0
+    bodies: dict[str, Body]  # Table 2's five bodies (phantom_description.inertia)
+    primitives: dict[str, list[Primitive]]  # the visual and collision shapes per link
+    limits: dict  # the joints' limits (joint_limits)
+    gimbal_data: object | None  # the gimbal's data file (gimbal=True), else None
+    gimbal_mass: float | None  # the gimbal's mass [kg] checked, or None (token masses)
+
+
+def arm_parts(data: DeviceData, length_set: str = "default", gimbal: bool = False, gimbal_mass: float | None = None,
+              gimbal_data=None) -> ArmParts:
+    """The parts of the description (:class:`ArmParts`), the arguments checked as generate_urdf's and
+    generate_mjcf's: ``gimbal`` a bool, ``gimbal_mass`` only with the gimbal, within (0, 1] kg."""
+    if not isinstance(gimbal, bool):
+        raise ArgumentTypeError(f"gimbal must be True or False, got {gimbal!r}")
+    if gimbal_mass is not None and not gimbal:
+        raise ValueError("gimbal_mass is the stylus gimbal's mass: it needs gimbal=True")
+    L = data.lengths(length_set)
+    gdata = None
+    if gimbal:
+        from .gimbal import load_gimbal_data
+
+        gdata = gimbal_data or load_gimbal_data()
+        gimbal_mass = check_gimbal_mass(gimbal_mass)
+        prims = gimbal_link_primitives(L, data.shoulder_height, gdata)
+    else:
+        prims = link_primitives(L, data.shoulder_height)
+    return ArmParts(L, link_frames_zero(data, length_set), table2_bodies(data, length_set), prims, joint_limits(data),
+                    gdata, gimbal_mass)
+
+
 def generate_urdf(data: DeviceData | None = None, length_set: str = "default", *, prefix: str = "",
                   inertials_note: str | None = None, gimbal: bool = False, gimbal_mass: float | None = None,
                   gimbal_data=None) -> str:
@@ -330,22 +365,8 @@ def generate_urdf(data: DeviceData | None = None, length_set: str = "default", *
     """
     data = data or load_device_data()
     P = check_prefix(prefix)
-    if not isinstance(gimbal, bool):
-        raise ArgumentTypeError(f"gimbal must be True or False, got {gimbal!r}")
-    if gimbal_mass is not None and not gimbal:
-        raise ValueError("gimbal_mass is the stylus gimbal's mass: it needs gimbal=True")
-    L = data.lengths(length_set)
-    frames = link_frames_zero(data, length_set)
-    bodies = table2_bodies(data, length_set)
-    if gimbal:
-        from .gimbal import load_gimbal_data
-
-        gdata = gimbal_data or load_gimbal_data()
-        gimbal_mass = check_gimbal_mass(gimbal_mass)
-        prims = gimbal_link_primitives(L, data.shoulder_height, gdata)
-    else:
-        prims = link_primitives(L, data.shoulder_height)
-    limits = joint_limits(data)
+    L, frames, bodies, prims, limits, gdata, gimbal_mass = arm_parts(data, length_set, gimbal, gimbal_mass,
+                                                                     gimbal_data)
     compiler = " ".join(f'{k}="{v}"' for k, v in MUJOCO_COMPILER.items())
     header = _header(data, inertials_note)
     if gimbal:

@@ -216,3 +216,16 @@ def test_teleoperation_flags_are_booleans(flag, value):
 
     with pytest.raises(TeleopError, match=rf"{flag} must be True or False"):
         pp.run_teleoperation("panda", duration=0.01, **{flag: value})
+
+
+@pytest.mark.parametrize("writer", ["generate_urdf", "generate_mjcf"])
+def test_both_writers_check_the_gimbal_arguments_alike(writer):
+    """The URDF and MJCF writers build their parts in one place (urdf_writer.arm_parts): gimbal='yes' and a gimbal
+    mass without the gimbal are refused by both (the MJCF writer took any truthy gimbal)."""
+    from phantom_description import mjcf_writer, urdf_writer
+
+    write = getattr(urdf_writer if writer == "generate_urdf" else mjcf_writer, writer)
+    with pytest.raises(ArgumentTypeError, match="gimbal must be True or False"):
+        write(gimbal="yes")
+    with pytest.raises(ValueError, match="needs gimbal=True"):
+        write(gimbal_mass=0.03)
