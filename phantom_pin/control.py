@@ -46,7 +46,7 @@ from .errors import CommandNotFiniteWarning
 from .fast import plant
 from .friction import friction_torque
 from .model import PhantomModel
-from .thermal import LIMITS, ThermalLimit
+from .thermal import ThermalLimit, resolve_limit
 
 __all__ = [
     "Controller",
@@ -502,21 +502,12 @@ class MotorSaturation(Controller, Saturation):
                  warn: bool = True, *, thermal: ThermalLimit | None = None, dt: float = 1e-3) -> None:
         if not callable(controller):
             raise TypeError(f"controller must be callable (t, theta, dtheta) -> tau, got {type(controller).__name__}")
-        if isinstance(limit, str) and limit not in LIMITS:
-            raise ValueError(f"limit must be one of {LIMITS}, got {limit!r}")
-        if thermal is not None and not isinstance(thermal, ThermalLimit):
-            raise TypeError(f"thermal must be a phantom_pin.thermal.ThermalLimit or None, got {type(thermal).__name__}")
-        if thermal is not None and limit != "thermal":
-            raise ValueError(f"thermal= is the limiter of limit='thermal', got it with limit={limit!r}")
         model = getattr(controller, "model", None)
-        self.actuation = actuation or load_actuation(model.device_data if model is not None else None)
+        data = getattr(model, "device_data", None)  # a controller's own model (a PhantomModel), if it has one
+        self.actuation = actuation or load_actuation(data)
         self.controller = controller
-        self.thermal: ThermalLimit | None = None
-        if limit == "thermal":
-            self.thermal = thermal if thermal is not None else ThermalLimit.from_data(
-                model.device_data if model is not None else None, self.actuation)
-            self.thermal.dt = as_positive_float(dt, "dt", "s")
-            limit = self.thermal
+        self.thermal: ThermalLimit | None
+        limit, self.thermal = resolve_limit(limit, thermal, data, self.actuation, dt)
         Saturation.__init__(self, limit, self.actuation, warn, where="MotorSaturation.count")
 
     @property

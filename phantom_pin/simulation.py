@@ -79,7 +79,7 @@ from .errors import FrictionWarning, JointLimitWarning, SimulationDiverged
 from .fast import plant
 from .friction import Stiction, friction_mode
 from .model import PhantomModel
-from .thermal import LIMITS, ThermalLimit
+from .thermal import LIMITS, ThermalLimit, resolve_limit
 
 __all__ = ["SimulationResult", "BatchResult", "JointStops", "simulate", "simulate_batch", "energy", "METHODS",
            "VELOCITY_ESTIMATES", "MAX_STEPS", "MAX_BATCH_SAMPLES", "ENGINES"]
@@ -386,12 +386,6 @@ def _prepare(model, theta0, dtheta0, duration, dt, tau, friction, method, zero_o
         raise ValueError(f"velocity_estimate must be one of {VELOCITY_ESTIMATES}, got {velocity_estimate!r}")
     if velocity_estimate == "backward_difference" and not zero_order_hold:
         raise ValueError("velocity_estimate='backward_difference' needs zero_order_hold=True (a sampled controller)")
-    if isinstance(motor_limit, str) and motor_limit not in LIMITS:
-        raise ValueError(f"motor_limit must be one of {LIMITS}, a torque limit object or None, got {motor_limit!r}")
-    if thermal is not None and not isinstance(thermal, ThermalLimit):
-        raise TypeError(f"thermal must be a phantom_pin.thermal.ThermalLimit or None, got {type(thermal).__name__}")
-    if thermal is not None and motor_limit != "thermal":
-        raise ValueError(f"thermal= is the limiter of motor_limit='thermal', got it with motor_limit={motor_limit!r}")
     if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
         raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
     if actuation is not None and not isinstance(actuation, Actuation):
@@ -424,11 +418,7 @@ def _prepare(model, theta0, dtheta0, duration, dt, tau, friction, method, zero_o
     torque = _torque_function(tau)
     force = _force_function(tool_force)
     act = actuation if actuation is not None else load_actuation(model.device_data)
-    therm = None
-    if motor_limit == "thermal":
-        therm = thermal if thermal is not None else ThermalLimit.from_data(model.device_data, act)
-        therm.dt = dt  # its bound holds over one sample
-        motor_limit = therm
+    motor_limit, therm = resolve_limit(motor_limit, thermal, model.device_data, act, dt, "motor_limit", none_ok=True)
     try:
         sat = None if motor_limit is None else Saturation(motor_limit, act, warn=False, where="result.saturated")
     except ArgumentTypeError:

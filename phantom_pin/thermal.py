@@ -62,7 +62,8 @@ from phantom_description.errors import ArgumentError
 
 from .device import Device
 
-__all__ = ["MotorThermal", "ThermalNetwork", "ThermalLimit", "load_motor_thermal", "step_response", "LIMITS",
+__all__ = ["MotorThermal", "ThermalNetwork", "ThermalLimit", "load_motor_thermal", "step_response", "resolve_limit",
+           "LIMITS",
            "DEFAULT_AMBIENT", "DEFAULT_APPROACH_TIME"]
 
 #: The torque limits a saturation accepts: the two constant ones of phantom_description.actuation and this module's.
@@ -475,3 +476,26 @@ class ThermalLimit:
         self.limited = np.abs(tau) > b
         self.advance(out, dt)
         return out
+
+
+def resolve_limit(limit, thermal: ThermalLimit | None, data: DeviceData | None, actuation: Actuation | None, dt: float,
+                  name: str = "limit", none_ok: bool = False):
+    """The torque limit a saturation applies, and its thermal limiter: ``(limit, thermal)``.
+
+    ``limit``: one of :data:`LIMITS`, a torque limit object (phantom_pin.control.TorqueLimit) or, with ``none_ok``,
+    None; ``thermal`` a :class:`ThermalLimit`, given only with ``limit="thermal"``. For "thermal" the limiter is
+    ``thermal`` or a new one on ``actuation``'s drives and ``data``'s motors (25 degC ambient, at ambient), its bound
+    computed over one sample of ``dt`` [s], and it is returned as both; otherwise ``(limit, None)``. Errors name the
+    argument as ``name`` (simulate: ``motor_limit``; MotorSaturation: ``limit``)."""
+    if isinstance(limit, str) and limit not in LIMITS:
+        other = ", a torque limit object or None" if none_ok else ""
+        raise ValueError(f"{name} must be one of {LIMITS}{other}, got {limit!r}")
+    if thermal is not None and not isinstance(thermal, ThermalLimit):
+        raise TypeError(f"thermal must be a phantom_pin.thermal.ThermalLimit or None, got {type(thermal).__name__}")
+    if thermal is not None and limit != "thermal":
+        raise ValueError(f"thermal= is the limiter of {name}='thermal', got it with {name}={limit!r}")
+    if not (isinstance(limit, str) and limit == "thermal"):
+        return limit, None
+    limiter = thermal if thermal is not None else ThermalLimit.from_data(data, actuation)
+    limiter.dt = as_positive_float(dt, "dt", "s")  # its bound holds over one sample
+    return limiter, limiter
