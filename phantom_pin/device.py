@@ -351,7 +351,40 @@ def estimate_velocity(theta, dt: float, cutoff: float = DEFAULT_VELOCITY_CUTOFF)
     return lfilter(b, a, theta - theta[0], axis=0)
 
 
-class VelocityEstimator:
+class _StreamingVelocity:
+    """What both streaming estimators share: ``update(theta)`` takes one (3,) sample [rad] and returns the estimate
+    (3,) [rad/s], the first sample starting it at rest (0); ``reset()``; ``velocity``. A subclass gives
+    ``_filter(d)``, the new estimate from the difference d = theta_k - theta_(k-1), and ``_reset_filter()``."""
+
+    def reset(self) -> None:
+        """Forget the history: the next sample restarts the estimate at rest."""
+        self._last: np.ndarray | None = None
+        self._v = np.zeros(3)
+        self._reset_filter()
+
+    def _reset_filter(self) -> None:
+        pass
+
+    def _filter(self, d: np.ndarray) -> np.ndarray:  # pragma: no cover - each estimator has its own
+        raise NotImplementedError
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """The latest estimate [rad/s] (a copy)."""
+        return self._v.copy()
+
+    def update(self, theta) -> np.ndarray:
+        """Feed one sample theta (3,) [rad]; return the velocity estimate (3,) [rad/s]."""
+        theta = np.asarray(theta, dtype=float)
+        if self._last is None:
+            self._last = theta.copy()
+            return self._v.copy()
+        self._v = self._filter(theta - self._last)
+        self._last = theta.copy()
+        return self._v.copy()
+
+
+class VelocityEstimator(_StreamingVelocity):
     """Streaming velocity estimate from theta samples every ``dt`` [s] (the filter of
     :func:`velocity_filter_coefficients`; delay :attr:`delay`, noise :func:`velocity_noise_std`).
 
@@ -366,28 +399,11 @@ class VelocityEstimator:
         self.delay = velocity_filter_delay(self.dt, self.cutoff)
         self.reset()
 
-    def reset(self) -> None:
-        """Forget the history: the next sample restarts the estimate at rest."""
-        self._last: np.ndarray | None = None
-        self._v = np.zeros(3)
-
-    @property
-    def velocity(self) -> np.ndarray:
-        """The latest estimate [rad/s] (a copy)."""
-        return self._v.copy()
-
-    def update(self, theta) -> np.ndarray:
-        """Feed one sample theta (3,) [rad]; return the velocity estimate (3,) [rad/s]."""
-        theta = np.asarray(theta, dtype=float)
-        if self._last is None:
-            self._last = theta.copy()
-            return self._v.copy()
-        self._v = self._p * self._v + self._g * (theta - self._last)
-        self._last = theta.copy()
-        return self._v.copy()
+    def _filter(self, d: np.ndarray) -> np.ndarray:
+        return self._p * self._v + self._g * d
 
 
-class ButterworthVelocityEstimator:
+class ButterworthVelocityEstimator(_StreamingVelocity):
     """Streaming velocity from theta samples every ``dt`` [s]: the backward difference through a digital Butterworth
     low-pass of ``order`` (default 2) at ``cutoff`` [Hz] (default 50), designed at the sample rate (bilinear
     transform with pre-warping, scipy.signal.butter): mahilab/Phantom's filter on their 2 kHz rig. Unit gain at DC;
@@ -411,29 +427,14 @@ class ButterworthVelocityEstimator:
         self.delay = self.dt * (0.5 + float(gd[0]))
         self.reset()
 
-    def reset(self) -> None:
-        """Forget the history: the next sample restarts the estimate at rest."""
-        self._last: np.ndarray | None = None
+    def _reset_filter(self) -> None:
         self._z = np.zeros((self.order, 3))  # direct form II transposed state, per joint
-        self._v = np.zeros(3)
 
-    @property
-    def velocity(self) -> np.ndarray:
-        """The latest estimate [rad/s] (a copy)."""
-        return self._v.copy()
-
-    def update(self, theta) -> np.ndarray:
-        """Feed one sample theta (3,) [rad]; return the velocity estimate (3,) [rad/s]."""
-        theta = np.asarray(theta, dtype=float)
-        if self._last is None:
-            self._last = theta.copy()
-            return self._v.copy()
-        x = (theta - self._last) / self.dt
-        self._last = theta.copy()
+    def _filter(self, d: np.ndarray) -> np.ndarray:
+        x = d / self.dt
         b, a, z = self._b, self._a, self._z
         y = b[0] * x + z[0]
         for i in range(self.order - 1):
             z[i] = b[i + 1] * x + z[i + 1] - a[i + 1] * y
         z[self.order - 1] = b[self.order] * x - a[self.order] * y
-        self._v = y
-        return y.copy()
+        return y
