@@ -12,6 +12,7 @@ import warnings
 
 import numpy as np
 import pytest
+import servo_helpers
 
 from phantom_description.actuation import load_actuation
 from phantom_description.errors import SaturationWarning
@@ -247,12 +248,7 @@ def test_ctrl_c_stops_cleanly_with_zero_torque_first(model):
     previous = signal.getsignal(signal.SIGINT)
     sim = SimulatedDevice(model, (0.1, 0.2, 0.25))
     sent = []
-
-    def law(t, theta, dtheta):
-        if t >= 0.05 and not sent:
-            sent.append(t)
-            signal.raise_signal(signal.SIGINT)
-        return model.fast.gravity(theta)
+    law = servo_helpers.gravity_law_interrupted_at(model, 0.05, sent)
 
     loop = ServoLoop(sim, law)
     with pytest.raises(KeyboardInterrupt):
@@ -274,14 +270,7 @@ def test_daq_path_holds_the_plant_at_2khz_with_mahilab_wiring(model):
     The currents written are exactly direction x tau / (r k_t)."""
     dev = Device(offset=(0.02, -0.01, 0.03), encoder_direction=(-1, -1, -1), motor_direction=(1, -1, -1))
     theta0 = np.array([0.1, 0.2, 0.25])
-    p0 = model.tool_point(theta0)
-
-    def hand(t, th, dth):
-        if t >= 0.5:
-            return np.zeros(3)
-        p, Jp = model.fast.tool_point_jacobian(th)
-        return -300.0 * (p - p0) - 3.0 * (Jp @ dth)
-
+    hand = servo_helpers.holding_hand(model, theta0)
     plant = PlantStepper(model, theta0, np.zeros(3), 1 / 2000, tool_force=hand)
     written, truth = [], []
 
@@ -456,14 +445,7 @@ def test_gravity_hold_is_informative_only_where_gravity_beats_friction(model):
     stick = Stiction.from_friction(model.friction_model, static_ratio=1.0)
     results = {}
     for name, law in (("none", lambda t, th, dth: np.zeros(3)), ("gravity", GravityCompensation(model))):
-        p0 = model.tool_point(GRAVITY_POSE)
-
-        def hand(t, th, dth):
-            if t >= 0.5:
-                return np.zeros(3)
-            p, Jp = model.fast.tool_point_jacobian(th)
-            return -300.0 * (p - p0) - 3.0 * (Jp @ dth)
-
+        hand = servo_helpers.holding_hand(model, GRAVITY_POSE)
         sim = SimulatedDevice(model, GRAVITY_POSE, tool_force=hand, friction=stick, method="semi_implicit_euler")
         results[name] = check_gravity_hold(sim, law, hold=0.7, release_at=0.5, workspace=False)
     assert results["none"].drift > 5e-3 and not results["none"].passed

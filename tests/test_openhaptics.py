@@ -6,11 +6,11 @@ calibration fit and the `run` command's OpenHaptics path, all without a device.
 
 from __future__ import annotations
 
-import signal
 import warnings
 
 import numpy as np
 import pytest
+import servo_helpers
 from hd_emulator import OUTPUT_FORCE, OUTPUT_JOINT, EmulatedPremium, Emulator, build_emulator
 
 from phantom_pin.control import GravityCompensation
@@ -37,16 +37,8 @@ def emu(library):
 
 
 def holding_hand(model, theta0=THETA0, release=0.5, then=None):
-    """A hand holding the tool at its start (300 N/m, 3 N s/m) until ``release`` [s], then ``then(t, ...)`` or nothing."""
-    p0 = model.tool_point(theta0)
-
-    def hand(t, th, dth):
-        if t < release:
-            p, Jp = model.fast.tool_point_jacobian(th)
-            return -300.0 * (p - p0) - 3.0 * (Jp @ dth)
-        return np.zeros(3) if then is None else then(t, th, dth)
-
-    return hand
+    """servo_helpers.holding_hand at this module's start pose."""
+    return servo_helpers.holding_hand(model, theta0, release, then)
 
 
 def hd(library, **kw) -> OpenHapticsDevice:
@@ -190,12 +182,7 @@ def test_ctrl_c_through_the_hd_scheduler(emu, library, model):
     plant = EmulatedPremium(model, THETA0, hand=holding_hand(model))
     emu.attach(plant)
     sent = []
-
-    def law(t, th, dth):
-        if t >= 0.2 and not sent:
-            sent.append(t)
-            signal.raise_signal(signal.SIGINT)
-        return model.fast.gravity(th)
+    law = servo_helpers.gravity_law_interrupted_at(model, 0.2, sent)
 
     loop = ServoLoop(hd(library), law)
     with pytest.raises(KeyboardInterrupt):
