@@ -1140,7 +1140,7 @@ def _run_plant(n, dt, ci, cf, x0, nd, npar, nst, ref, ps, theta, dtheta, tau, cm
             break
         for j in range(m):
             ts = t + j * h
-            if method == 0:  # RK4
+            if method == 0:  # RK4; its four stages written out: a call per stage passes every array (~0.1 us each)
                 if zoh or j == 0:
                     uA[0], uA[1], uA[2] = u[0], u[1], u[2]
                 else:
